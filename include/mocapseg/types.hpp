@@ -1,0 +1,28 @@
+// Basic value types shared by every stage: frame intervals, segmentations and their conversions.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace mocapseg {
+
+/// Frames per second of every CMU take (12 Vicon MX-40 cameras at 120 Hz).
+inline constexpr double kCmuFps = 120.0;
+
+/// A closed interval of 0-based frame indices, [start, end] inclusive.
+struct Interval {
+  int start = 0;
+  int end = -1;
+  [[nodiscard]] int length() const { return end - start + 1; }
+  [[nodiscard]] bool empty() const { return end < start; }
+  [[nodiscard]] bool contains(int frame) const { return frame >= start && frame <= end; }
+  friend bool operator==(const Interval&, const Interval&) = default;
+};
+
+/// A segmentation of frames [0, frames): segments cover every frame once, in order.
+/// A boundary is the first frame of every segment but the first.
+[[nodiscard]] std::vector<Interval> segments_from_boundaries(const std::vector<int>& boundaries,
+                                                            int frames);
+[[nodiscard]] std::vector<int> boundaries_from_segments(const std::vector<Interval>& segments);
+
+}  // namespace mocapseg
