@@ -37,7 +37,8 @@ target_include_directories(mocapseg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(mocapseg_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 mocapseg_warnings(mocapseg_core)
 
-add_executable(mocapseg apps/mocapseg/main.cpp)
+file(GLOB mocapseg_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/mocapseg/*.cpp)
+add_executable(mocapseg ${mocapseg_cli_sources})
 target_link_libraries(mocapseg PRIVATE mocapseg::core CLI11::CLI11)
 mocapseg_warnings(mocapseg)
 

@@ -18,9 +18,16 @@ struct Truth {
 };
 
 /// Reads format A (one line of 0.1 s label ids, Fox et al. 2014) or format B (subject 86 header
-/// `86 01`, then `<label> a b c` lines, Barbic et al. 2004), told apart by content. For format A,
-/// `frames` (the take's frame count) clips the last label; pass 0 to use 12 * entries.
-/// Throws std::runtime_error naming `path:line:` on malformed content.
+/// `86 01`, then `<label> a b c` lines, Barbic et al. 2004), told apart by content: format B when
+/// the first line holds exactly two integers and the next non-blank line starts with a word.
+/// `frames` is the take's frame count; pass 0 to use the file's own (format A: 12 * entries,
+/// format B: the last line's b). When given, both formats clip or extend the last segment to it:
+/// segments starting at or after `frames` are dropped with their boundary and transition window,
+/// windows are clipped to [0, frames), and the last kept segment ends at frames - 1.
+/// Format B: 1-based `b` ends a segment, so the next one starts at 0-based frame b; the window
+/// [a, c] becomes 0-based [a - 1, c - 1]; the last line must have a = b = c.
+/// Throws std::runtime_error `path:line: expected ...` on malformed content (`path:0:` when the
+/// file cannot be opened), std::invalid_argument on frames < 0.
 [[nodiscard]] Truth read_truth(const std::string& path, int frames);
 
 struct BoundaryScore {
@@ -32,7 +39,10 @@ struct BoundaryScore {
 };
 
 /// One-to-one matching of detected to true boundaries within +-tolerance frames (an optimal
-/// matching: the largest number of pairs). Empty sets score 1 (nothing to find, nothing found).
+/// matching: the largest number of pairs). Empty sets score 1 (nothing to find, nothing found):
+/// no detections give precision 1, no truth gives recall 1, f1 = 0 when precision + recall = 0.
+/// Inputs need not be sorted; duplicates are matched at most once each. Throws
+/// std::invalid_argument on a negative tolerance.
 [[nodiscard]] BoundaryScore score_boundaries(const std::vector<int>& detected,
                                              const std::vector<int>& truth, int tolerance);
 
@@ -55,7 +65,11 @@ struct Evaluation {
   double coverage_tolerant = 0;   ///< transition windows left out (equals strict without windows)
 };
 
-/// Scores `detected` (covering [0, truth.frames)) against `truth`.
+/// Scores `detected` (covering [0, truth.frames)) against `truth`. Ties in "overlaps most" go to
+/// the earlier segment. frame_accuracy is one-to-one: a detected segment that is the best match of
+/// several truth segments counts only for the one it overlaps most. coverage_tolerant is 1 when
+/// every frame lies in a transition window. Throws std::invalid_argument when truth.frames <= 0
+/// or when `detected` or truth.segments are not non-empty intervals covering [0, frames) in order.
 [[nodiscard]] Evaluation evaluate(const std::vector<Interval>& detected, const Truth& truth);
 
 }  // namespace mocapseg

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,9 @@ class Gmm {
  public:
   /// Fits to the rows of `samples` (n x d). Fewer samples than components reduces the
   /// number of components. Throws std::invalid_argument on an empty or non-finite input.
+  /// A component whose responsibility mass falls below 1e-6 samples is re-seeded (never
+  /// dropped): mean at the sample with the worst log-density, covariance the data's diagonal
+  /// variance plus floor, weight 1/n. The returned parameters are the best of the trace.
   static Gmm fit(const Eigen::MatrixXd& samples, const GmmParams& params);
 
   /// log p(x) of one sample (a d-vector).
@@ -34,6 +38,11 @@ class Gmm {
   [[nodiscard]] const std::vector<Eigen::VectorXd>& means() const { return means_; }
   [[nodiscard]] const std::vector<Eigen::MatrixXd>& covariances() const { return covariances_; }
   [[nodiscard]] int iterations() const { return iterations_; }
+  /// Mean log-likelihood per training sample: [0] for the k-means initialisation, [i] after
+  /// EM iteration i (so size() == iterations() + 1).
+  [[nodiscard]] const std::vector<double>& log_likelihood_trace() const {
+    return log_likelihood_trace_;
+  }
 
  private:
   std::vector<double> weights_;
@@ -42,6 +51,21 @@ class Gmm {
   std::vector<Eigen::MatrixXd> cholesky_lower_;  // L with L L^T = covariance
   std::vector<double> log_normaliser_;           // log w_k - d/2 log 2pi - log|L_k|
   int iterations_ = 0;
+  std::vector<double> log_likelihood_trace_;
+
+  struct Workspace;  // fit-time buffers, defined in gmm.cpp
+
+  // log w_k + log N(x_i | k) of each row into out (rows x M); work is a d x (>= rows) buffer.
+  void log_joint_block(const Eigen::Ref<const Eigen::MatrixXd>& rows, Eigen::MatrixXd& work,
+                       Eigen::Ref<Eigen::MatrixXd> out) const;
+  // E step: responsibilities and per-sample log-density into ws; returns the mean log-likelihood.
+  double expect(const Eigen::MatrixXd& samples, Workspace& ws) const;
+  // M step from responsibilities resp (n x M); `score` ranks samples for re-seeding (lowest =
+  // worst explained). Returns true when a starved component was re-seeded.
+  bool maximise(const Eigen::MatrixXd& samples, const Eigen::MatrixXd& resp,
+                const Eigen::VectorXd& score, Workspace& ws);
+  // Cholesky factor and log normaliser of component k (adds jitter only if LLT fails).
+  void factorise(std::size_t k, const Eigen::VectorXd& variance);
 };
 
 }  // namespace mocapseg

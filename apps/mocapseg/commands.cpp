@@ -1,0 +1,211 @@
+#include "commands.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <iostream>
+#include <vector>
+
+#include "mocapseg/acclaim.hpp"
+#include "mocapseg/evaluation.hpp"
+#include "mocapseg/features.hpp"
+#include "mocapseg/report.hpp"
+#include "mocapseg/segmenter.hpp"
+#include "options.hpp"
+
+namespace mocapseg::cli {
+
+namespace {
+
+struct LoadedTake {
+  std::string name;
+  Skeleton skeleton;
+  Motion motion;
+  TakeFeatures features;
+};
+
+LoadedTake load_take(const TakeOptions& options) {
+  LoadedTake take;
+  take.name = take_name(options.amc);
+  take.skeleton = read_asf(options.asf);
+  take.motion = read_amc(options.amc, take.skeleton, options.frames);
+  for (const std::string& warning : take.motion.warnings) std::cerr << "mocapseg: warning: " << warning << '\n';
+  take.features = compute_features(take.skeleton, take.motion);
+  return take;
+}
+
+struct SegmentCommand {
+  TakeOptions take;
+  SegmenterOptions segmenter;
+  std::string format = "json";
+  std::string svg;
+  std::string truth;
+
+  void add_to(CLI::App& app) {
+    CLI::App* c = app.add_subcommand("segment", "segment one take offline, print JSON or CSV");
+    add_take_options(*c, take, true);
+    segmenter.add_to(*c);
+    c->add_option("--format", format, "json | csv")
+        ->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
+    c->add_option("--svg", svg, "also draw both CCFs, regions and boundaries to this SVG file");
+    c->add_option("--truth", truth, "human labels to draw in the SVG")->check(CLI::ExistingFile);
+    c->callback([this] { run(); });
+  }
+
+  void run() const {
+    const LoadedTake loaded = load_take(take);
+    const SegmenterParams params = segmenter.params();
+    const Segmentation result = segment_take(loaded.features, params);
+    if (format == "csv") {
+      write_segments_csv(std::cout, loaded.name, result.segments);
+    } else {
+      std::cout << segmentation_json(loaded.name, result, to_json(params)).dump() << '\n';
+    }
+  }
+};
+
+struct SuiteEntry {
+  TakeOptions take;
+  std::string truth;
+};
+
+/// A suite file: one take a line, `ASF AMC TRUTH`, paths relative to the file; '#' comments.
+std::vector<SuiteEntry> read_suite(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open suite file");
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  std::vector<SuiteEntry> entries;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    std::istringstream fields(line);
+    std::string asf, amc, truth;
+    if (!(fields >> asf) || asf[0] == '#') continue;
+    if (!(fields >> amc >> truth))
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": expected 'ASF AMC TRUTH'");
+    entries.push_back({{(folder / asf).string(), (folder / amc).string(), 0},
+                       (folder / truth).string()});
+  }
+  if (entries.empty()) throw std::runtime_error(path + ": no takes listed");
+  return entries;
+}
+
+nlohmann::json evaluation_json(const std::string& take, const Evaluation& e, int segments) {
+  const auto boundary = [](const BoundaryScore& b) {
+    return nlohmann::json{{"tolerance", b.tolerance}, {"precision", b.precision},
+                          {"recall", b.recall},       {"f1", b.f1},
+                          {"detected", b.detected},   {"truth", b.truth}};
+  };
+  nlohmann::json errors = nlohmann::json::array();
+  for (const SegmentError& s : e.segment_errors) errors.push_back(s.error_rate);
+  return {{"take", take},
+          {"segments", segments},
+          {"at_60", boundary(e.at_60)},
+          {"at_120", boundary(e.at_120)},
+          {"error_rates", errors},
+          {"max_error_rate", e.max_error_rate},
+          {"mean_error_rate", e.mean_error_rate},
+          {"frame_accuracy", e.frame_accuracy},
+          {"coverage_strict", e.coverage_strict},
+          {"coverage_tolerant", e.coverage_tolerant}};
+}
+
+void print_table(const nlohmann::json& rows) {
+  std::printf("%-8s %4s %7s %7s %7s %7s %7s %7s\n", "take", "segs", "F1@60", "F1@120", "maxER",
+              "meanER", "cov", "covTol");
+  double f60 = 0, f120 = 0, max_er = 0, mean_er = 0, cov = 0, cov_tol = 0;
+  for (const auto& r : rows) {
+    std::printf("%-8s %4d %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f\n",
+                r["take"].get<std::string>().c_str(), r["segments"].get<int>(),
+                r["at_60"]["f1"].get<double>(), r["at_120"]["f1"].get<double>(),
+                r["max_error_rate"].get<double>(), r["mean_error_rate"].get<double>(),
+                r["coverage_strict"].get<double>(), r["coverage_tolerant"].get<double>());
+    f60 += r["at_60"]["f1"].get<double>();
+    f120 += r["at_120"]["f1"].get<double>();
+    max_er += r["max_error_rate"].get<double>();
+    mean_er += r["mean_error_rate"].get<double>();
+    cov += r["coverage_strict"].get<double>();
+    cov_tol += r["coverage_tolerant"].get<double>();
+  }
+  const double n = static_cast<double>(rows.size());
+  std::printf("%-8s %4s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f\n", "mean", "", f60 / n, f120 / n,
+              max_er / n, mean_er / n, cov / n, cov_tol / n);
+}
+
+struct EvalCommand {
+  TakeOptions take;
+  SegmenterOptions segmenter;
+  std::string truth;
+  std::string suite;
+  std::string format = "table";
+  int tolerance = 0;
+
+  void add_to(CLI::App& app) {
+    CLI::App* c = app.add_subcommand(
+        "eval", "score segmentations against human labels: a JSON segmentation on stdin, one take "
+                "(--asf/--amc) or every take of a --suite");
+    add_take_options(*c, take, false);
+    segmenter.add_to(*c);
+    c->add_option("--truth", truth, "human labels (format A or B)")->check(CLI::ExistingFile);
+    c->add_option("--suite", suite, "file of 'ASF AMC TRUTH' lines")->check(CLI::ExistingFile);
+    c->add_option("--tol", tolerance, "an extra boundary tolerance to report, frames")
+        ->check(CLI::NonNegativeNumber);
+    c->add_option("--format", format, "table | json")
+        ->check(CLI::IsMember({"table", "json"}))->capture_default_str();
+    c->callback([this] { run(); });
+  }
+
+  nlohmann::json score(const std::string& name, const std::vector<Interval>& segments,
+                       int frames, const std::string& truth_path) const {
+    const Truth labels = read_truth(truth_path, frames);
+    nlohmann::json row = evaluation_json(name, evaluate(segments, labels),
+                                         static_cast<int>(segments.size()));
+    if (tolerance > 0) {
+      const BoundaryScore extra = score_boundaries(boundaries_from_segments(segments),
+                                                   boundaries_from_segments(labels.segments),
+                                                   tolerance);
+      row["at_tol"] = {{"tolerance", tolerance}, {"f1", extra.f1},
+                       {"precision", extra.precision}, {"recall", extra.recall}};
+    }
+    return row;
+  }
+
+  nlohmann::json score_take(const TakeOptions& options, const std::string& truth_path) const {
+    const LoadedTake loaded = load_take(options);
+    const Segmentation result = segment_take(loaded.features, segmenter.params());
+    return score(loaded.name, result.segments, result.frames, truth_path);
+  }
+
+  void run() const {
+    nlohmann::json rows = nlohmann::json::array();
+    if (!suite.empty()) {
+      for (const SuiteEntry& entry : read_suite(suite)) rows.push_back(score_take(entry.take, entry.truth));
+    } else if (truth.empty()) {
+      throw CLI::ValidationError("eval needs --truth (or --suite)");
+    } else if (!take.amc.empty()) {
+      rows.push_back(score_take(take, truth));
+    } else {
+      const nlohmann::json input = nlohmann::json::parse(std::cin);
+      rows.push_back(score(input.value("take", "stdin"), segments_from_json(input),
+                           input.at("frames").get<int>(), truth));
+    }
+    if (format == "json") {
+      std::cout << nlohmann::json{{"takes", rows}, {"params", to_json(segmenter.params())}}.dump(2)
+                << '\n';
+    } else {
+      print_table(rows);
+    }
+  }
+};
+
+}  // namespace
+
+void register_commands(CLI::App& app) {
+  // CLI11 keeps pointers to the commands' fields: they live as long as the process.
+  static SegmentCommand segment;
+  static EvalCommand eval;
+  segment.add_to(app);
+  eval.add_to(app);
+}
+
+}  // namespace mocapseg::cli

@@ -1,0 +1,70 @@
+#include "options.hpp"
+
+#include <filesystem>
+
+namespace mocapseg::cli {
+
+void add_take_options(CLI::App& command, TakeOptions& take, bool required) {
+  auto* asf = command.add_option("--asf", take.asf, "ASF skeleton file")->check(CLI::ExistingFile);
+  auto* amc = command.add_option("--amc", take.amc, "AMC motion file")->check(CLI::ExistingFile);
+  if (required) {
+    asf->required();
+    amc->required();
+  }
+  command.add_option("--frames", take.frames, "use only the first N frames (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+void SegmenterOptions::add_to(CLI::App& c) {
+  SegmenterParams& p = params_;
+  c.add_option("--q", p.ccf.ppca.q, "PPCA principal directions kept (eq. 11)")
+      ->check(CLI::Range(1, kFeatureDims - 1))->capture_default_str();
+  c.add_option("--scatter-over-frames", p.ccf.ppca.scatter_over_frames,
+               "divide eq. (8)'s A^T A by the frame count")->capture_default_str();
+  c.add_option("--sigma", p.ccf.sigma, "Gaussian smoothing sigma, frames (eq. 13)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  c.add_option("--tval", p.coarse.tval, "coarse-segmentation threshold on [0, 180]")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--run-test", run_test_, "coarse test: std | deviation | literal")
+      ->capture_default_str();
+  c.add_option("--min-segment", p.coarse.min_segment, "shortest segment, frames")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--hysteresis", p.coarse.hysteresis, "extremum confirmation on [0, 180]")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--pair-gap", p.regions.pair_gap, "pair angle/distance boundaries within, frames")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--keep-unpaired", p.regions.keep_unpaired,
+               "keep boundaries only one feature set finds")->capture_default_str();
+  c.add_option("--refine", refine_, "pending-region refinement: halves | likelihood | none")
+      ->capture_default_str();
+  c.add_option("--components", p.refine.gmm.components, "GMM components M")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  c.add_option("--gmm-iterations", p.refine.gmm.max_iterations, "EM iterations at most")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  c.add_option("--gmm-tolerance", p.refine.gmm.tolerance, "EM stop: mean log-likelihood gain")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--covariance-floor", p.refine.gmm.covariance_floor,
+               "GMM covariance floor, relative to the data variance")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--seed", p.refine.gmm.seed, "k-means++ seed")->capture_default_str();
+  c.add_option("--gmm-context", p.refine.context,
+               "confidence-region frames nearest the pending region that train a GMM (0 = all)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+}
+
+SegmenterParams SegmenterOptions::params() const {
+  SegmenterParams p = params_;
+  try {
+    p.coarse.test = parse_run_test(run_test_);
+    p.refine.mode = parse_refine_mode(refine_);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError(e.what());
+  }
+  return p;
+}
+
+std::string take_name(const std::string& amc_path) {
+  return std::filesystem::path(amc_path).stem().string();
+}
+
+}  // namespace mocapseg::cli

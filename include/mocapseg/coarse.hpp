@@ -1,0 +1,77 @@
+// Coarse segmentation of one normalised CCF (paper section 4.1): extrema, the sub-interval
+// standard-deviation test on the maxima and on the minima, their combination, a minimum length.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "mocapseg/types.hpp"
+
+namespace mocapseg {
+
+struct Extremum {
+  int frame = 0;
+  double value = 0;
+};
+
+/// Local maxima (or minima) of `signal`: a frame whose value exceeds its left neighbour and is
+/// not exceeded by its right one (the first frame of a plateau). `hysteresis` > 0 keeps only
+/// extrema the signal leaves by at least that much on both sides (what the streaming filter can
+/// confirm); 0 keeps every one.
+[[nodiscard]] std::vector<Extremum> local_maxima(const Eigen::VectorXd& signal,
+                                                 double hysteresis = 0);
+[[nodiscard]] std::vector<Extremum> local_minima(const Eigen::VectorXd& signal,
+                                                 double hysteresis = 0);
+
+/// The printed test |zstd - zmean| > tval is degenerate on [0, 180] (METHOD.md 3.2). Readings:
+enum class RunTest {
+  std_dev,     ///< zstd > tval: the run's spread grew past tval (default, see docs/open-points.md)
+  deviation,   ///< |z_new - zmean| > tval: the new extremum left the run's level
+  literal,     ///< |zstd - zmean| > tval, as printed
+};
+[[nodiscard]] RunTest parse_run_test(const std::string& name);
+[[nodiscard]] std::string to_string(RunTest test);
+
+/// A boundary candidate: its best frame and the window it may lie in (between the two extrema
+/// the test separated).
+struct Candidate {
+  int frame = 0;
+  Interval window;
+  friend bool operator==(const Candidate&, const Candidate&) = default;
+};
+
+struct CoarseParams {
+  double tval = 15.0;               ///< paper section 5: 12 (Seq1), 15 (Seq2 = 13_30)
+  RunTest test = RunTest::std_dev;
+  /// Shortest segment, frames; the paper gives none (METHOD.md 3.5). 1.5 s: shorter than one
+  /// or two motion cycles is not a behaviour a user cuts a clip for.
+  int min_segment = 180;
+  double hysteresis = 0;            ///< on [0, 180]; see local_maxima
+};
+
+/// Step 2 for one extremum sequence: walk the run, cut between elements index+i-1 and index+i
+/// when the test on elements index..index+i passes. Each cut's window spans the two extrema.
+[[nodiscard]] std::vector<Candidate> cut_extrema(const std::vector<Extremum>& extrema,
+                                                 const CoarseParams& params);
+
+/// Step 4 (METHOD.md open point), decision: a cut of the maxima and a cut of the minima whose
+/// windows overlap describe one change; they merge into one candidate whose window is the
+/// overlap. Cuts found by only one sequence are kept. Steps 5: a segment shorter than
+/// min_segment merges into the neighbour whose mean level is closer.
+[[nodiscard]] std::vector<Candidate> combine_cuts(std::vector<Candidate> maxima_cuts,
+                                                  std::vector<Candidate> minima_cuts,
+                                                  const Eigen::VectorXd& signal,
+                                                  const CoarseParams& params);
+
+/// Merges away segments shorter than min_frames: the shortest first, into the neighbour whose
+/// mean of `signal` is closer. Used by every detector.
+[[nodiscard]] std::vector<Candidate> enforce_min_segment(std::vector<Candidate> candidates,
+                                                         const Eigen::VectorXd& signal,
+                                                         int min_frames);
+
+/// Steps 1-5 on one normalised CCF.
+[[nodiscard]] std::vector<Candidate> coarse_segment(const Eigen::VectorXd& normalised,
+                                                    const CoarseParams& params);
+
+}  // namespace mocapseg

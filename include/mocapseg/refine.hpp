@@ -1,0 +1,51 @@
+// Refinement of pending regions (paper section 4.2): GMMs of the neighbouring confidence regions,
+// per feature set, decide where inside a pending region the boundary lies.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mocapseg/features.hpp"
+#include "mocapseg/gmm.hpp"
+#include "mocapseg/regions.hpp"
+
+namespace mocapseg {
+
+enum class RefineMode {
+  halves,      ///< paper Table 2: each half of the pending region goes to one neighbour
+  likelihood,  ///< the split frame maximising the summed log-likelihood of both feature sets
+  none,        ///< keep the provisional frame
+};
+[[nodiscard]] RefineMode parse_refine_mode(const std::string& name);
+[[nodiscard]] std::string to_string(RefineMode mode);
+
+struct RefineParams {
+  RefineMode mode = RefineMode::halves;
+  GmmParams gmm;
+  /// Frames of a confidence region nearest the pending region that train its GMM; 0 = the whole
+  /// region (the paper). A bound keeps refinement cost independent of segment length.
+  int context = 0;
+};
+
+/// Table 2 for one half X: true if it belongs to region k, false for k+1. Arguments are
+/// log P(X | theta) for the angle (a) and distance (d) GMMs of regions k and k+1. Cases 3 and 4
+/// compare likelihood ratios; in logs both reduce to the sign of the summed log ratio.
+[[nodiscard]] bool half_belongs_to_left(double a_left, double a_right, double d_left,
+                                        double d_right);
+
+/// Per-frame log-likelihood under the left and right neighbours of one pending region, summed
+/// over both feature sets. left[i], right[i] are for frame pending.start + i.
+struct PendingLikelihoods {
+  std::vector<double> angle_left, angle_right, distance_left, distance_right;
+};
+
+/// Refined boundary frame of every pending region: the first frame of the right neighbour.
+[[nodiscard]] std::vector<int> refine_boundaries(const TakeFeatures& features,
+                                                 const Regions& regions,
+                                                 const RefineParams& params);
+
+/// One pending region refined from its per-frame likelihoods (shared by offline and streaming).
+[[nodiscard]] int refine_one(const Interval& pending, const PendingLikelihoods& likelihoods,
+                             RefineMode mode, int provisional);
+
+}  // namespace mocapseg

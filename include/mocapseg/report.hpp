@@ -1,0 +1,24 @@
+// Output formats of a segmentation: the JSON object and CSV rows the CLI prints.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "mocapseg/segmenter.hpp"
+
+namespace mocapseg {
+
+/// {"take", "frames", "fps", "segments": [{"start", "end"}], "boundaries", "confidence",
+///  "pending", "params"} with 0-based inclusive frames.
+[[nodiscard]] nlohmann::json segmentation_json(const std::string& take, const Segmentation& result,
+                                               const nlohmann::json& params);
+
+/// One line per segment: take,segment,start,end,frames (0-based inclusive frames).
+void write_segments_csv(std::ostream& out, const std::string& take,
+                        const std::vector<Interval>& segments);
+
+/// Reads the "segments" array of a segmentation JSON object back (for `mocapseg eval`).
+[[nodiscard]] std::vector<Interval> segments_from_json(const nlohmann::json& object);
+
+}  // namespace mocapseg

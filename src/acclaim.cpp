@@ -1,0 +1,475 @@
+#include "mocapseg/acclaim.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "text_lines.hpp"
+
+namespace mocapseg {
+
+ParseError::ParseError(const std::string& file, int line, const std::string& message)
+    : std::runtime_error(file + ":" + std::to_string(line) + ": " + message),
+      file_(file),
+      line_(line) {}
+
+int Skeleton::find(std::string_view bone_name) const {
+  for (std::size_t i = 0; i < bones.size(); ++i)
+    if (bones[i].name == bone_name) return static_cast<int>(i);
+  return -1;
+}
+
+int Skeleton::index_of(std::string_view bone_name) const {
+  const int index = find(bone_name);
+  if (index < 0)
+    throw std::out_of_range("skeleton '" + name + "' has no bone '" + std::string(bone_name) +
+                            "'");
+  return index;
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMetresPerInch = 0.0254;
+
+Eigen::Matrix3d axis_rotation(char axis, double radians) {
+  const Eigen::Vector3d unit = axis == 'X'   ? Eigen::Vector3d::UnitX()
+                               : axis == 'Y' ? Eigen::Vector3d::UnitY()
+                                             : Eigen::Vector3d::UnitZ();
+  return Eigen::AngleAxisd(radians, unit).toRotationMatrix();
+}
+
+/// R for angles applied in `order` (first letter first): R = R_last * ... * R_first.
+Eigen::Matrix3d ordered_rotation(std::string_view order, const Eigen::Vector3d& radians_xyz) {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  for (char axis : order) rotation = axis_rotation(axis, radians_xyz[axis - 'X']) * rotation;
+  return rotation;
+}
+
+bool parse_dof(std::string_view token, Dof& dof) {
+  static const std::map<std::string_view, Dof> names = {
+      {"tx", Dof::tx}, {"ty", Dof::ty}, {"tz", Dof::tz}, {"rx", Dof::rx},
+      {"ry", Dof::ry}, {"rz", Dof::rz}, {"l", Dof::l}};
+  std::string lower(token);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const auto it = names.find(lower);
+  if (it == names.end()) return false;
+  dof = it->second;
+  return true;
+}
+
+bool is_axis_order(std::string_view token) {
+  if (token.size() != 3) return false;
+  for (char axis : std::string_view("XYZ"))
+    if (token.find(axis) == std::string_view::npos) return false;
+  return true;
+}
+
+/// Reads the ASF section by section; every method knows the current line for its messages.
+class AsfParser {
+ public:
+  AsfParser(std::string_view text, const std::string& source) : lines_(text), source_(source) {
+    skeleton_.source = source;
+    Bone root;
+    root.name = "root";
+    skeleton_.bones.push_back(std::move(root));
+  }
+
+  Skeleton parse() {
+    bool saw_root = false, saw_bones = false;
+    while (lines_.next()) {
+      const auto& tokens = lines_.tokens();
+      if (tokens.empty() || tokens[0][0] == '#') continue;  // blank or comment
+      const std::string_view keyword = tokens[0];
+      if (keyword == ":version" || keyword == ":documentation" || keyword == ":mass") {
+        skip_section();
+      } else if (keyword == ":name") {
+        skeleton_.name = tokens.size() > 1 ? std::string(tokens[1]) : "";
+      } else if (keyword == ":units") {
+        parse_units();
+      } else if (keyword == ":root") {
+        parse_root();
+        saw_root = true;
+      } else if (keyword == ":bonedata") {
+        parse_bonedata();
+        saw_bones = true;
+      } else if (keyword == ":hierarchy") {
+        parse_hierarchy();
+      } else if (keyword[0] == ':') {
+        skip_section();  // unknown sections are allowed by the format
+      } else {
+        fail("expected a ':section' keyword, got '" + std::string(keyword) + "'");
+      }
+    }
+    if (!saw_root) fail("expected a ':root' section before the end of the file");
+    if (!saw_bones) fail("expected a ':bonedata' section before the end of the file");
+    finish();
+    return std::move(skeleton_);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& message) const {
+    throw ParseError(source_, lines_.number(), message);
+  }
+
+  double number(std::size_t index) const {
+    const auto& tokens = lines_.tokens();
+    if (index >= tokens.size())
+      fail("expected a number after '" + std::string(tokens[0]) + "', got end of line");
+    double value = 0;
+    if (!parse_finite(tokens[index], value))
+      fail("expected a finite number, got '" + std::string(tokens[index]) + "'");
+    return value;
+  }
+
+  Eigen::Vector3d vector3(std::size_t first) const {
+    return {number(first), number(first + 1), number(first + 2)};
+  }
+
+  /// Sections with free text: skip until the next line that starts a section.
+  void skip_section() {
+    while (lines_.peek_starts_section() == false && lines_.next()) {
+    }
+  }
+
+  void parse_units() {
+    while (!lines_.peek_starts_section() && lines_.next()) {
+      const auto& tokens = lines_.tokens();
+      if (tokens.size() < 2) continue;
+      if (tokens[0] == "length") {
+        const double length = number(1);
+        if (length <= 0) fail("expected a positive 'length' unit, got " + std::string(tokens[1]));
+        length_unit_ = length;
+      } else if (tokens[0] == "angle") {
+        if (tokens[1] == "deg") degrees_ = true;
+        else if (tokens[1] == "rad") degrees_ = false;
+        else fail("expected 'angle deg' or 'angle rad', got '" + std::string(tokens[1]) + "'");
+      }
+    }
+  }
+
+  void parse_root() {
+    Bone& root = skeleton_.bones[0];
+    while (!lines_.peek_starts_section() && lines_.next()) {
+      const auto& tokens = lines_.tokens();
+      if (tokens.empty()) continue;
+      if (tokens[0] == "order") {
+        root.dofs.clear();
+        for (std::size_t i = 1; i < tokens.size(); ++i) {
+          Dof dof{};
+          if (!parse_dof(tokens[i], dof))
+            fail("expected a root channel (TX TY TZ RX RY RZ), got '" + std::string(tokens[i]) +
+                 "'");
+          root.dofs.push_back(dof);
+        }
+      } else if (tokens[0] == "axis") {
+        if (tokens.size() < 2 || !is_axis_order(tokens[1]))
+          fail("expected a root axis order such as 'XYZ'");
+        root_axis_order_ = std::string(tokens[1]);
+      } else if (tokens[0] == "position") {
+        root_position_ = vector3(1);
+      } else if (tokens[0] == "orientation") {
+        root_orientation_ = vector3(1);
+      } else {
+        fail("expected order, axis, position or orientation in ':root', got '" +
+             std::string(tokens[0]) + "'");
+      }
+    }
+  }
+
+  void parse_bonedata() {
+    while (!lines_.peek_starts_section() && lines_.next()) {
+      const auto& tokens = lines_.tokens();
+      if (tokens.empty()) continue;
+      if (tokens[0] != "begin") fail("expected 'begin' of a bone, got '" + std::string(tokens[0]) + "'");
+      parse_bone();
+    }
+  }
+
+  void parse_bone() {
+    const int begin_line = lines_.number();
+    Bone bone;
+    Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+    double length = 0;
+    bool saw_end = false;
+    while (lines_.next()) {
+      const auto& tokens = lines_.tokens();
+      if (tokens.empty()) continue;
+      const std::string_view key = tokens[0];
+      if (key == "end") {
+        saw_end = true;
+        break;
+      }
+      if (key == "id") continue;
+      if (key == "name") {
+        if (tokens.size() < 2) fail("expected a bone name after 'name'");
+        bone.name = std::string(tokens[1]);
+      } else if (key == "direction") {
+        direction = vector3(1);
+      } else if (key == "length") {
+        length = number(1);
+      } else if (key == "axis") {
+        if (tokens.size() < 5 || !is_axis_order(tokens[4]))
+          fail("expected 'axis <x> <y> <z> <order>' such as 'axis 0 0 20 XYZ'");
+        bone.axis = ordered_rotation(tokens[4], vector3(1) * angle_scale());
+      } else if (key == "dof") {
+        for (std::size_t i = 1; i < tokens.size(); ++i) {
+          Dof dof{};
+          if (!parse_dof(tokens[i], dof))
+            fail("expected a dof (rx ry rz tx ty tz l), got '" + std::string(tokens[i]) + "'");
+          bone.dofs.push_back(dof);
+        }
+      } else if (key == "limits" || key[0] == '(') {
+        continue;  // limits constrain an animator, not a reader: the motion is taken as recorded
+      } else if (key == "bodymass" || key == "cofmass") {
+        continue;
+      } else {
+        fail("expected a bone field (id, name, direction, length, axis, dof, limits), got '" +
+             std::string(key) + "'");
+      }
+    }
+    if (!saw_end) throw ParseError(source_, begin_line, "bone has no 'end' before end of file");
+    if (bone.name.empty()) throw ParseError(source_, begin_line, "bone has no 'name'");
+    if (skeleton_.find(bone.name) >= 0)
+      throw ParseError(source_, begin_line, "bone '" + bone.name + "' is defined twice");
+    if (direction.norm() > 0) direction.normalize();
+    bone.offset = direction * length * metres_per_unit();
+    skeleton_.bones.push_back(std::move(bone));
+  }
+
+  void parse_hierarchy() {
+    bool saw_begin = false;
+    while (lines_.next()) {
+      const auto& tokens = lines_.tokens();
+      if (tokens.empty()) continue;
+      if (tokens[0] == "begin") {
+        saw_begin = true;
+        continue;
+      }
+      if (tokens[0] == "end") return;
+      if (!saw_begin) fail("expected 'begin' after ':hierarchy'");
+      const int parent = skeleton_.find(tokens[0]);
+      if (parent < 0) fail("hierarchy names unknown bone '" + std::string(tokens[0]) + "'");
+      for (std::size_t i = 1; i < tokens.size(); ++i) {
+        const int child = skeleton_.find(tokens[i]);
+        if (child <= 0) fail("hierarchy names unknown bone '" + std::string(tokens[i]) + "'");
+        if (skeleton_.bones[static_cast<std::size_t>(child)].parent >= 0)
+          fail("bone '" + std::string(tokens[i]) + "' has two parents");
+        skeleton_.bones[static_cast<std::size_t>(child)].parent = parent;
+      }
+    }
+    fail("expected 'end' of ':hierarchy' before end of file");
+  }
+
+  /// Orders bones so parents precede children, numbers channels, converts root units.
+  void finish() {
+    Bone& root = skeleton_.bones[0];
+    root.axis = ordered_rotation(root_axis_order_, root_orientation_ * angle_scale());
+    skeleton_.root_position = root_position_ * metres_per_unit();
+    skeleton_.metres_per_unit = metres_per_unit();
+    skeleton_.radians_per_unit = angle_scale();
+    sort_parents_first();
+    int channel = 0;
+    for (Bone& bone : skeleton_.bones) {
+      bone.first_channel = channel;
+      channel += static_cast<int>(bone.dofs.size());
+    }
+    skeleton_.channels = channel;
+  }
+
+  void sort_parents_first() {
+    std::vector<Bone>& bones = skeleton_.bones;
+    for (std::size_t i = 1; i < bones.size(); ++i)
+      if (bones[i].parent < 0)
+        throw ParseError(source_, lines_.number(),
+                         "bone '" + bones[i].name + "' is not in the ':hierarchy'");
+    std::vector<Bone> sorted;
+    std::vector<int> new_index(bones.size(), -1);
+    sorted.push_back(bones[0]);
+    new_index[0] = 0;
+    // Repeated sweeps: each adds the bones whose parent is placed; a cycle adds nothing.
+    while (sorted.size() < bones.size()) {
+      const std::size_t before = sorted.size();
+      for (std::size_t i = 1; i < bones.size(); ++i) {
+        const int parent = bones[i].parent;
+        if (new_index[i] >= 0 || new_index[static_cast<std::size_t>(parent)] < 0) continue;
+        new_index[i] = static_cast<int>(sorted.size());
+        sorted.push_back(bones[i]);
+        sorted.back().parent = new_index[static_cast<std::size_t>(parent)];
+      }
+      if (sorted.size() == before)
+        throw ParseError(source_, lines_.number(), "':hierarchy' has a cycle");
+    }
+    bones = std::move(sorted);
+  }
+
+  double metres_per_unit() const { return kMetresPerInch / length_unit_; }
+  double angle_scale() const { return degrees_ ? kPi / 180.0 : 1.0; }
+
+  TextLines lines_;
+  std::string source_;
+  Skeleton skeleton_;
+  double length_unit_ = 1.0;  // the spec's default when ':units' omits length
+  bool degrees_ = true;
+  std::string root_axis_order_ = "XYZ";
+  Eigen::Vector3d root_position_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d root_orientation_ = Eigen::Vector3d::Zero();
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  std::ostringstream contents;
+  contents << in.rdbuf();
+  return contents.str();
+}
+
+/// Reads AMC frames; a frame is its number line followed by one line per bone with dofs.
+class AmcParser {
+ public:
+  AmcParser(std::string_view text, const Skeleton& skeleton, const std::string& source,
+            int max_frames)
+      : lines_(text), skeleton_(skeleton), source_(source), max_frames_(max_frames) {
+    for (const Bone& bone : skeleton.bones)
+      if (!bone.dofs.empty()) ++bones_with_dofs_;
+  }
+
+  Motion parse() {
+    Motion motion;
+    motion.source = source_;
+    skip_header();
+    std::vector<double> row(static_cast<std::size_t>(skeleton_.channels));
+    int frame_line = 0;
+    while (max_frames_ <= 0 || static_cast<int>(frames_.size()) < max_frames_) {
+      const FrameStatus status = read_frame(row, frame_line);
+      if (status == FrameStatus::end) break;
+      if (status == FrameStatus::truncated) {
+        motion.warnings.push_back(source_ + ":" + std::to_string(frame_line) + ": frame " +
+                                  std::to_string(expected_number_) +
+                                  " is truncated at the end of the file; dropped");
+        break;
+      }
+      frames_.insert(frames_.end(), row.begin(), row.end());
+      ++expected_number_;
+    }
+    if (frames_.empty()) throw ParseError(source_, lines_.number(), "expected at least one frame");
+    const auto frames = static_cast<Eigen::Index>(frames_.size()) / skeleton_.channels;
+    motion.channels = Eigen::Map<const decltype(motion.channels)>(frames_.data(), frames,
+                                                                  skeleton_.channels);
+    return motion;
+  }
+
+ private:
+  enum class FrameStatus { complete, truncated, end };
+
+  [[noreturn]] void fail(const std::string& message) const {
+    throw ParseError(source_, lines_.number(), message);
+  }
+
+  void skip_header() {
+    while (lines_.peek()) {
+      const auto& tokens = lines_.peek_tokens();
+      if (!tokens.empty() && tokens[0][0] != '#' && tokens[0][0] != ':') return;
+      lines_.next();
+    }
+  }
+
+  FrameStatus read_frame(std::vector<double>& row, int& frame_line) {
+    if (!next_content_line()) return FrameStatus::end;
+    frame_line = lines_.number();
+    check_frame_number();
+    std::vector<bool>& seen = seen_;
+    seen.assign(skeleton_.bones.size(), false);
+    int bones_read = 0;
+    while (bones_read < bones_with_dofs_) {
+      if (!next_content_line()) return FrameStatus::truncated;
+      if (is_integer(lines_.tokens()[0]))
+        fail("frame " + std::to_string(expected_number_) + " has " + std::to_string(bones_read) +
+             " of " + std::to_string(bones_with_dofs_) + " bones before the next frame number");
+      if (!read_bone_line(row, seen)) return FrameStatus::truncated;
+      ++bones_read;
+    }
+    return FrameStatus::complete;
+  }
+
+  /// A short last line at end of file is a truncated frame, not an error.
+  bool read_bone_line(std::vector<double>& row, std::vector<bool>& seen) {
+    const auto& tokens = lines_.tokens();
+    const int index = skeleton_.find(tokens[0]);
+    if (index < 0) fail("bone '" + std::string(tokens[0]) + "' is not in the skeleton " + skeleton_.source);
+    const Bone& bone = skeleton_.bones[static_cast<std::size_t>(index)];
+    if (seen[static_cast<std::size_t>(index)]) fail("bone '" + bone.name + "' appears twice in frame " + std::to_string(expected_number_));
+    seen[static_cast<std::size_t>(index)] = true;
+    const std::size_t expected = bone.dofs.size();
+    if (tokens.size() - 1 != expected) {
+      if (tokens.size() - 1 < expected && lines_.at_last_line()) return false;
+      fail("expected " + std::to_string(expected) + " values for '" + bone.name + "', got " +
+           std::to_string(tokens.size() - 1));
+    }
+    for (std::size_t i = 0; i < expected; ++i) {
+      double value = 0;
+      if (!parse_finite(tokens[i + 1], value))
+        fail("expected a finite number for '" + bone.name + "' value " + std::to_string(i + 1) +
+             ", got '" + std::string(tokens[i + 1]) + "'");
+      row[static_cast<std::size_t>(bone.first_channel) + i] = value;
+    }
+    return true;
+  }
+
+  void check_frame_number() {
+    const auto& tokens = lines_.tokens();
+    if (tokens.size() != 1 || !is_integer(tokens[0]))
+      fail(frames_.empty() ? "expected a frame number, got '" + std::string(lines_.text()) + "'"
+                           : "expected frame number " + std::to_string(expected_number_) +
+                                 ", got '" + std::string(lines_.text()) + "'");
+    int number = 0;
+    std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), number);
+    if (frames_.empty() && expected_number_ == first_unset_) expected_number_ = number;
+    if (number != expected_number_)
+      fail("expected frame number " + std::to_string(expected_number_) + ", got " +
+           std::to_string(number));
+  }
+
+  bool next_content_line() {
+    while (lines_.next())
+      if (!lines_.tokens().empty()) return true;
+    return false;
+  }
+
+  static bool is_integer(std::string_view token) {
+    int value = 0;
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    return error == std::errc() && end == token.data() + token.size();
+  }
+
+  static constexpr int first_unset_ = -1;
+  TextLines lines_;
+  const Skeleton& skeleton_;
+  std::string source_;
+  int max_frames_;
+  int bones_with_dofs_ = 0;
+  int expected_number_ = first_unset_;
+  std::vector<double> frames_;
+  std::vector<bool> seen_;
+};
+
+}  // namespace
+
+Skeleton parse_asf(std::string_view text, const std::string& source) {
+  return AsfParser(text, source).parse();
+}
+
+Skeleton read_asf(const std::string& path) { return parse_asf(read_file(path), path); }
+
+Motion parse_amc(std::string_view text, const Skeleton& skeleton, const std::string& source,
+                 int max_frames) {
+  return AmcParser(text, skeleton, source, max_frames).parse();
+}
+
+Motion read_amc(const std::string& path, const Skeleton& skeleton, int max_frames) {
+  return parse_amc(read_file(path), skeleton, path, max_frames);
+}
+
+}  // namespace mocapseg

@@ -1,0 +1,155 @@
+#include "mocapseg/coarse.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mocapseg {
+
+namespace {
+
+/// Extrema of sign * signal; hysteresis asks the signal to fall that far on both sides before
+/// the neighbouring opposite extremum.
+std::vector<Extremum> local_peaks(const Eigen::VectorXd& signal, double sign, double hysteresis) {
+  std::vector<Extremum> peaks;
+  const auto n = static_cast<int>(signal.size());
+  for (int t = 1; t + 1 < n; ++t) {
+    const double value = sign * signal[t];
+    if (!(value > sign * signal[t - 1] && value >= sign * signal[t + 1])) continue;
+    if (hysteresis > 0) {
+      const auto falls_by = [&](int step) {
+        for (int s = t + step; s >= 0 && s < n; s += step) {
+          if (sign * signal[s] > value) return false;
+          if (value - sign * signal[s] >= hysteresis) return true;
+        }
+        return false;
+      };
+      if (!falls_by(-1) || !falls_by(+1)) continue;
+    }
+    peaks.push_back({t, signal[t]});
+  }
+  return peaks;
+}
+
+bool run_test_passes(RunTest test, const std::vector<Extremum>& extrema, std::size_t first,
+                     std::size_t last, double tval) {
+  const auto count = static_cast<double>(last - first + 1);
+  double mean = 0;
+  for (std::size_t k = first; k <= last; ++k) mean += extrema[k].value;
+  mean /= count;
+  double variance = 0;
+  for (std::size_t k = first; k <= last; ++k)
+    variance += (extrema[k].value - mean) * (extrema[k].value - mean);
+  const double std_dev = std::sqrt(variance / count);
+  switch (test) {
+    case RunTest::std_dev: return std_dev > tval;
+    case RunTest::deviation: return std::abs(extrema[last].value - mean) > tval;
+    case RunTest::literal: return std::abs(std_dev - mean) > tval;
+  }
+  return false;
+}
+
+Candidate candidate_between(int left, int right) {
+  return {left + (right - left) / 2, {left, right}};
+}
+
+double mean_of(const Eigen::VectorXd& signal, int first, int last) {
+  return signal.segment(first, last - first + 1).mean();
+}
+
+}  // namespace
+
+std::vector<Extremum> local_maxima(const Eigen::VectorXd& signal, double hysteresis) {
+  return local_peaks(signal, +1.0, hysteresis);
+}
+
+std::vector<Extremum> local_minima(const Eigen::VectorXd& signal, double hysteresis) {
+  return local_peaks(signal, -1.0, hysteresis);
+}
+
+RunTest parse_run_test(const std::string& name) {
+  if (name == "std") return RunTest::std_dev;
+  if (name == "deviation") return RunTest::deviation;
+  if (name == "literal") return RunTest::literal;
+  throw std::invalid_argument("unknown run test '" + name + "' (std, deviation, literal)");
+}
+
+std::string to_string(RunTest test) {
+  switch (test) {
+    case RunTest::std_dev: return "std";
+    case RunTest::deviation: return "deviation";
+    case RunTest::literal: return "literal";
+  }
+  return "?";
+}
+
+std::vector<Candidate> cut_extrema(const std::vector<Extremum>& extrema,
+                                   const CoarseParams& params) {
+  std::vector<Candidate> cuts;
+  std::size_t index = 0, i = 1;
+  while (index + i < extrema.size()) {
+    if (run_test_passes(params.test, extrema, index, index + i, params.tval)) {
+      cuts.push_back(candidate_between(extrema[index + i - 1].frame, extrema[index + i].frame));
+      index += i;
+      i = 1;
+    } else {
+      ++i;
+    }
+  }
+  return cuts;
+}
+
+std::vector<Candidate> combine_cuts(std::vector<Candidate> maxima_cuts,
+                                    std::vector<Candidate> minima_cuts,
+                                    const Eigen::VectorXd& signal, const CoarseParams& params) {
+  std::vector<Candidate> all = std::move(maxima_cuts);
+  all.insert(all.end(), minima_cuts.begin(), minima_cuts.end());
+  std::sort(all.begin(), all.end(),
+            [](const Candidate& a, const Candidate& b) { return a.window.start < b.window.start; });
+  std::vector<Candidate> merged;
+  for (const Candidate& cut : all) {
+    if (!merged.empty() && cut.window.start <= merged.back().window.end) {
+      Interval& overlap = merged.back().window;
+      overlap = {std::max(overlap.start, cut.window.start), std::min(overlap.end, cut.window.end)};
+      merged.back() = candidate_between(overlap.start, overlap.end);
+    } else {
+      merged.push_back(cut);
+    }
+  }
+  return enforce_min_segment(std::move(merged), signal, params.min_segment);
+}
+
+std::vector<Candidate> enforce_min_segment(std::vector<Candidate> candidates,
+                                           const Eigen::VectorXd& signal, int min_frames) {
+  const auto frames = static_cast<int>(signal.size());
+  while (!candidates.empty()) {
+    // Segment k runs from boundary k-1 (or 0) to boundary k - 1 (or the end).
+    const auto start_of = [&](std::size_t k) { return k == 0 ? 0 : candidates[k - 1].frame; };
+    const auto end_of = [&](std::size_t k) {
+      return k == candidates.size() ? frames - 1 : candidates[k].frame - 1;
+    };
+    std::size_t shortest = 0;
+    for (std::size_t k = 1; k <= candidates.size(); ++k)
+      if (end_of(k) - start_of(k) < end_of(shortest) - start_of(shortest)) shortest = k;
+    if (end_of(shortest) - start_of(shortest) + 1 >= min_frames) break;
+    // Remove the boundary on the side of the neighbour with the closer mean level.
+    std::size_t remove = shortest == 0 ? 0 : shortest - 1;
+    if (shortest > 0 && shortest < candidates.size()) {
+      const double level = mean_of(signal, start_of(shortest), end_of(shortest));
+      const double left = mean_of(signal, start_of(shortest - 1), end_of(shortest - 1));
+      const double right = mean_of(signal, start_of(shortest + 1), end_of(shortest + 1));
+      remove = std::abs(level - left) <= std::abs(level - right) ? shortest - 1 : shortest;
+    }
+    candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(remove));
+  }
+  return candidates;
+}
+
+std::vector<Candidate> coarse_segment(const Eigen::VectorXd& normalised,
+                                      const CoarseParams& params) {
+  return combine_cuts(cut_extrema(local_maxima(normalised, params.hysteresis), params),
+                      cut_extrema(local_minima(normalised, params.hysteresis), params),
+                      normalised, params);
+}
+
+}  // namespace mocapseg

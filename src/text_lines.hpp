@@ -1,0 +1,96 @@
+// Line-by-line tokenizer for the text formats (ASF, AMC, BVH, truth files): tolerates CRLF and
+// LF, counts lines for error messages, and can look one line ahead.
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <string_view>
+#include <vector>
+
+namespace mocapseg {
+
+/// Parses a whole token as a finite double (NaN and infinities are rejected).
+inline bool parse_finite(std::string_view token, double& value) {
+  const char* end = token.data() + token.size();
+  const auto [stop, error] = std::from_chars(token.data(), end, value);
+  return error == std::errc() && stop == end && std::isfinite(value);
+}
+
+class TextLines {
+ public:
+  explicit TextLines(std::string_view text) : text_(text) {}
+
+  /// Advances to the next line; false at end of text.
+  bool next() {
+    if (has_peek_) {
+      has_peek_ = false;
+      current_ = peek_line_;
+      current_tokens_.swap(peek_tokens_);
+      position_ = peek_position_;
+    } else {
+      if (!read_line(position_, current_, current_tokens_)) return false;
+    }
+    ++number_;
+    return true;
+  }
+
+  /// True if a further line exists; its tokens are then in peek_tokens().
+  bool peek() {
+    if (!has_peek_) {
+      peek_position_ = position_;
+      has_peek_ = read_line(peek_position_, peek_line_, peek_tokens_);
+    }
+    return has_peek_;
+  }
+
+  /// True when the next line starts a new ':section' (or there is no next line).
+  bool peek_starts_section() {
+    if (!peek()) return true;
+    return !peek_tokens_.empty() && peek_tokens_[0][0] == ':';
+  }
+
+  [[nodiscard]] bool at_last_line() { return !peek(); }
+  [[nodiscard]] const std::vector<std::string_view>& tokens() const { return current_tokens_; }
+  [[nodiscard]] const std::vector<std::string_view>& peek_tokens() const { return peek_tokens_; }
+  [[nodiscard]] std::string_view text() const { return current_; }
+  /// 1-based number of the current line.
+  [[nodiscard]] int number() const { return number_; }
+
+ private:
+  bool read_line(std::size_t& position, std::string_view& line,
+                 std::vector<std::string_view>& tokens) const {
+    if (position >= text_.size()) return false;
+    std::size_t end = text_.find('\n', position);
+    if (end == std::string_view::npos) end = text_.size();
+    line = text_.substr(position, end - position);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    position = end + 1;
+    tokenize(line, tokens);
+    return true;
+  }
+
+  static void tokenize(std::string_view line, std::vector<std::string_view>& tokens) {
+    tokens.clear();
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && is_space(line[i])) ++i;
+      const std::size_t start = i;
+      while (i < line.size() && !is_space(line[i])) ++i;
+      if (i > start) tokens.push_back(line.substr(start, i - start));
+    }
+  }
+
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+  std::string_view text_;
+  std::size_t position_ = 0;
+  std::string_view current_;
+  std::vector<std::string_view> current_tokens_;
+  bool has_peek_ = false;
+  std::size_t peek_position_ = 0;
+  std::string_view peek_line_;
+  std::vector<std::string_view> peek_tokens_;
+  int number_ = 0;
+};
+
+}  // namespace mocapseg
