@@ -22,6 +22,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"covariance_floor", p.refine.gmm.covariance_floor},
       {"seed", p.refine.gmm.seed},
       {"gmm_context", p.refine.context},
+      {"min_divergence", p.verify.min_divergence},
   };
 }
 
@@ -53,6 +54,8 @@ Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& p
   result.boundaries = refine_boundaries(features, result.regions, params.refine);
   std::sort(result.boundaries.begin(), result.boundaries.end());
   result.boundaries = merge_short_segments(result, params.coarse.min_segment);
+  result.boundaries = merge_similar_segments(features, std::move(result.boundaries), params.verify,
+                                             params.refine.gmm);
   result.segments = segments_from_boundaries(result.boundaries, result.frames);
   result.boundaries = boundaries_from_segments(result.segments);
   return result;

@@ -12,6 +12,7 @@
 #include "mocapseg/features.hpp"
 #include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
+#include "mocapseg/svg_plot.hpp"
 #include "options.hpp"
 
 namespace mocapseg::cli {
@@ -57,6 +58,16 @@ struct SegmentCommand {
     const LoadedTake loaded = load_take(take);
     const SegmenterParams params = segmenter.params();
     const Segmentation result = segment_take(loaded.features, params);
+    if (!svg.empty()) {
+      PlotOptions plot;
+      plot.title = loaded.name + ": angle and distance CCFs, regions and boundaries";
+      Truth labels;
+      if (!truth.empty()) {
+        labels = read_truth(truth, result.frames);
+        plot.truth = &labels;
+      }
+      write_svg_file(svg, result, plot);
+    }
     if (format == "csv") {
       write_segments_csv(std::cout, loaded.name, result.segments);
     } else {

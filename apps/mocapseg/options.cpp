@@ -50,6 +50,9 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--gmm-context", p.refine.context,
                "confidence-region frames nearest the pending region that train a GMM (0 = all)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--min-divergence", p.verify.min_divergence,
+               "merge neighbouring segments whose GMMs diverge less (nats/frame; 0 = off)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
 }
 
 SegmenterParams SegmenterOptions::params() const {

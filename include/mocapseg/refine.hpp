@@ -20,7 +20,9 @@ enum class RefineMode {
 [[nodiscard]] std::string to_string(RefineMode mode);
 
 struct RefineParams {
-  RefineMode mode = RefineMode::halves;
+  /// Default: the likelihood split. Table 2's halves can only put a boundary at the start, middle
+  /// or end of a pending region; docs/open-points.md compares both on the labelled takes.
+  RefineMode mode = RefineMode::likelihood;
   GmmParams gmm;
   /// Frames of a confidence region nearest the pending region that train its GMM; 0 = the whole
   /// region (the paper). A bound keeps refinement cost independent of segment length.

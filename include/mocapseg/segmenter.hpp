@@ -10,6 +10,7 @@
 #include "mocapseg/features.hpp"
 #include "mocapseg/refine.hpp"
 #include "mocapseg/regions.hpp"
+#include "mocapseg/verify.hpp"
 
 namespace mocapseg {
 
@@ -18,6 +19,7 @@ struct SegmenterParams {
   CoarseParams coarse;
   RegionParams regions;
   RefineParams refine;
+  VerifyParams verify;
 };
 
 /// Every parameter by name, as recorded in the output's "params".

@@ -1,0 +1,35 @@
+// Boundary verification: neighbouring segments that the two feature sets' GMMs cannot tell apart
+// are one behaviour, and their boundary is removed. Not in the paper: it generalises the paper's
+// "short segments merge into their nearest neighbour" (section 4.1, step 5) from length to content.
+#pragma once
+
+#include <vector>
+
+#include "mocapseg/features.hpp"
+#include "mocapseg/gmm.hpp"
+#include "mocapseg/types.hpp"
+
+namespace mocapseg {
+
+struct VerifyParams {
+  /// Symmetric divergence (nats per frame, summed over both feature sets) below which two
+  /// neighbouring segments merge; 0 disables the step. A divergence is invariant to the units and
+  /// scale of the features, so one value means the same on every take. docs/open-points.md shows
+  /// its distribution on the labelled takes: true changes 3300-830000, false cuts 500-3500.
+  double min_divergence = 2000;
+};
+
+/// Estimated symmetric KL divergence between segments `left` and `right`, nats per frame:
+/// mean_R[log p_R - log p_L] + mean_L[log p_L - log p_R], with GMMs fitted on each segment, summed
+/// over the angle and distance features.
+[[nodiscard]] double segment_divergence(const TakeFeatures& features, const Interval& left,
+                                        const Interval& right, const GmmParams& gmm);
+
+/// Removes, weakest first, every boundary whose neighbouring segments diverge less than
+/// min_divergence (re-measuring the merged segment's new neighbours each time).
+[[nodiscard]] std::vector<int> merge_similar_segments(const TakeFeatures& features,
+                                                      std::vector<int> boundaries,
+                                                      const VerifyParams& params,
+                                                      const GmmParams& gmm);
+
+}  // namespace mocapseg
