@@ -237,9 +237,11 @@ class AsfParser {
     if (direction.norm() > 0) direction.normalize();
     bone.offset = direction * length * metres_per_unit();
     skeleton_.bones.push_back(std::move(bone));
+    begin_line_.push_back(begin_line);
   }
 
   void parse_hierarchy() {
+    parent_line_.resize(skeleton_.bones.size(), 0);
     bool saw_begin = false;
     while (lines_.next()) {
       const auto& tokens = lines_.tokens();
@@ -258,6 +260,7 @@ class AsfParser {
         if (skeleton_.bones[static_cast<std::size_t>(child)].parent >= 0)
           fail("bone '" + std::string(tokens[i]) + "' has two parents");
         skeleton_.bones[static_cast<std::size_t>(child)].parent = parent;
+        parent_line_[static_cast<std::size_t>(child)] = lines_.number();
       }
     }
     fail("expected 'end' of ':hierarchy' before end of file");
@@ -283,7 +286,7 @@ class AsfParser {
     std::vector<Bone>& bones = skeleton_.bones;
     for (std::size_t i = 1; i < bones.size(); ++i)
       if (bones[i].parent < 0)
-        throw ParseError(source_, lines_.number(),
+        throw ParseError(source_, begin_line_[i - 1],
                          "bone '" + bones[i].name + "' is not in the ':hierarchy'");
     std::vector<Bone> sorted;
     std::vector<int> new_index(bones.size(), -1);
@@ -299,10 +302,25 @@ class AsfParser {
         sorted.push_back(bones[i]);
         sorted.back().parent = new_index[static_cast<std::size_t>(parent)];
       }
-      if (sorted.size() == before)
-        throw ParseError(source_, lines_.number(), "':hierarchy' has a cycle");
+      if (sorted.size() == before) cycle_error(new_index);
     }
     bones = std::move(sorted);
+  }
+
+  /// Reports a cycle among the unplaced bones at the hierarchy line that closed it.
+  [[noreturn]] void cycle_error(const std::vector<int>& new_index) const {
+    const std::vector<Bone>& bones = skeleton_.bones;
+    std::size_t bone = 1;
+    while (new_index[bone] >= 0) ++bone;
+    // Following parents from an unplaced bone ends inside the cycle after at most n steps.
+    for (std::size_t step = 0; step < bones.size(); ++step)
+      bone = static_cast<std::size_t>(bones[bone].parent);
+    std::size_t closing = bone;
+    for (std::size_t i = static_cast<std::size_t>(bones[bone].parent); i != bone;
+         i = static_cast<std::size_t>(bones[i].parent))
+      if (parent_line_[i] > parent_line_[closing]) closing = i;
+    throw ParseError(source_, parent_line_[closing],
+                     "':hierarchy' has a cycle through bone '" + bones[closing].name + "'");
   }
 
   double metres_per_unit() const { return kMetresPerInch / length_unit_; }
@@ -316,6 +334,8 @@ class AsfParser {
   std::string root_axis_order_ = "XYZ";
   Eigen::Vector3d root_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d root_orientation_ = Eigen::Vector3d::Zero();
+  std::vector<int> begin_line_;   // per non-root bone, in definition order: its 'begin' line
+  std::vector<int> parent_line_;  // per bone: the ':hierarchy' line that gave it its parent
 };
 
 std::string read_file(const std::string& path) {
@@ -342,7 +362,8 @@ class AmcParser {
     skip_header();
     std::vector<double> row(static_cast<std::size_t>(skeleton_.channels));
     int frame_line = 0;
-    while (max_frames_ <= 0 || static_cast<int>(frames_.size()) < max_frames_) {
+    int frames_read = 0;
+    while (max_frames_ <= 0 || frames_read < max_frames_) {
       const FrameStatus status = read_frame(row, frame_line);
       if (status == FrameStatus::end) break;
       if (status == FrameStatus::truncated) {
@@ -352,6 +373,7 @@ class AmcParser {
         break;
       }
       frames_.insert(frames_.end(), row.begin(), row.end());
+      ++frames_read;
       ++expected_number_;
     }
     if (frames_.empty()) throw ParseError(source_, lines_.number(), "expected at least one frame");
@@ -379,6 +401,11 @@ class AmcParser {
   FrameStatus read_frame(std::vector<double>& row, int& frame_line) {
     if (!next_content_line()) return FrameStatus::end;
     frame_line = lines_.number();
+    // A frame number cut short on the last line ("24" of "2465") starts a truncated frame.
+    if (have_first_ && bones_with_dofs_ > 0 && lines_.at_last_line() &&
+        lines_.tokens().size() == 1 &&
+        std::to_string(expected_number_).starts_with(lines_.tokens()[0]))
+      return FrameStatus::truncated;
     check_frame_number();
     std::vector<bool>& seen = seen_;
     seen.assign(skeleton_.bones.size(), false);
@@ -388,34 +415,54 @@ class AmcParser {
       if (is_integer(lines_.tokens()[0]))
         fail("frame " + std::to_string(expected_number_) + " has " + std::to_string(bones_read) +
              " of " + std::to_string(bones_with_dofs_) + " bones before the next frame number");
-      if (!read_bone_line(row, seen)) return FrameStatus::truncated;
-      ++bones_read;
+      const int bone = read_bone_line(row, seen);
+      if (bone < 0) return FrameStatus::truncated;
+      // Only bones with dofs make a frame complete; a listed dof-less bone is extra.
+      if (!skeleton_.bones[static_cast<std::size_t>(bone)].dofs.empty()) ++bones_read;
     }
     return FrameStatus::complete;
   }
 
-  /// A short last line at end of file is a truncated frame, not an error.
-  bool read_bone_line(std::vector<double>& row, std::vector<bool>& seen) {
+  /// True when the last line of the file could be a cut-short bone line: a name that is a
+  /// prefix of a bone's, or `token` (its last value) a prefix of a number such as "-" or "1e-".
+  bool cut_short(std::string_view token, bool is_name) {
+    if (!lines_.at_last_line()) return false;
+    if (is_name) {
+      for (const Bone& bone : skeleton_.bones)
+        if (std::string_view(bone.name).starts_with(token)) return true;
+      return false;
+    }
+    return token.find_first_not_of("0123456789+-.eE") == std::string_view::npos;
+  }
+
+  /// Reads one bone line and returns the bone's index, or -1 when the line is the cut-short
+  /// last line of the file (a truncated frame, not an error).
+  int read_bone_line(std::vector<double>& row, std::vector<bool>& seen) {
     const auto& tokens = lines_.tokens();
     const int index = skeleton_.find(tokens[0]);
-    if (index < 0) fail("bone '" + std::string(tokens[0]) + "' is not in the skeleton " + skeleton_.source);
+    if (index < 0) {
+      if (tokens.size() == 1 && cut_short(tokens[0], true)) return -1;
+      fail("bone '" + std::string(tokens[0]) + "' is not in the skeleton " + skeleton_.source);
+    }
     const Bone& bone = skeleton_.bones[static_cast<std::size_t>(index)];
     if (seen[static_cast<std::size_t>(index)]) fail("bone '" + bone.name + "' appears twice in frame " + std::to_string(expected_number_));
     seen[static_cast<std::size_t>(index)] = true;
     const std::size_t expected = bone.dofs.size();
     if (tokens.size() - 1 != expected) {
-      if (tokens.size() - 1 < expected && lines_.at_last_line()) return false;
+      if (tokens.size() - 1 < expected && lines_.at_last_line()) return -1;
       fail("expected " + std::to_string(expected) + " values for '" + bone.name + "', got " +
            std::to_string(tokens.size() - 1));
     }
     for (std::size_t i = 0; i < expected; ++i) {
       double value = 0;
-      if (!parse_finite(tokens[i + 1], value))
+      if (!parse_finite(tokens[i + 1], value)) {
+        if (i + 1 == expected && cut_short(tokens[i + 1], false)) return -1;
         fail("expected a finite number for '" + bone.name + "' value " + std::to_string(i + 1) +
              ", got '" + std::string(tokens[i + 1]) + "'");
+      }
       row[static_cast<std::size_t>(bone.first_channel) + i] = value;
     }
-    return true;
+    return index;
   }
 
   void check_frame_number() {
@@ -426,7 +473,8 @@ class AmcParser {
                                  ", got '" + std::string(lines_.text()) + "'");
     int number = 0;
     std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), number);
-    if (frames_.empty() && expected_number_ == first_unset_) expected_number_ = number;
+    if (!have_first_) expected_number_ = number;
+    have_first_ = true;
     if (number != expected_number_)
       fail("expected frame number " + std::to_string(expected_number_) + ", got " +
            std::to_string(number));
@@ -444,13 +492,13 @@ class AmcParser {
     return error == std::errc() && end == token.data() + token.size();
   }
 
-  static constexpr int first_unset_ = -1;
   TextLines lines_;
   const Skeleton& skeleton_;
   std::string source_;
   int max_frames_;
   int bones_with_dofs_ = 0;
-  int expected_number_ = first_unset_;
+  bool have_first_ = false;         // the first frame's number (any int) sets the count
+  long long expected_number_ = 0;  // 64-bit: a frame numbered INT_MAX must not overflow it
   std::vector<double> frames_;
   std::vector<bool> seen_;
 };

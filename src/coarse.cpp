@@ -8,8 +8,8 @@ namespace mocapseg {
 
 namespace {
 
-/// Extrema of sign * signal; hysteresis asks the signal to fall that far on both sides before
-/// the neighbouring opposite extremum.
+/// Extrema of sign * signal; hysteresis asks the signal to fall that far on both sides: on the
+/// left since the last frame at or above the peak, on the right before it is exceeded.
 std::vector<Extremum> local_peaks(const Eigen::VectorXd& signal, double sign, double hysteresis) {
   std::vector<Extremum> peaks;
   const auto n = static_cast<int>(signal.size());
@@ -19,8 +19,13 @@ std::vector<Extremum> local_peaks(const Eigen::VectorXd& signal, double sign, do
     if (hysteresis > 0) {
       const auto falls_by = [&](int step) {
         for (int s = t + step; s >= 0 && s < n; s += step) {
-          if (sign * signal[s] > value) return false;
-          if (value - sign * signal[s] >= hysteresis) return true;
+          const double other = sign * signal[s];
+          // Leftwards an equal value ends the search too: of equal peaks with no fall of h
+          // between them only the first is kept. Keeping them all (the earlier `>` only) made
+          // the streaming filter hold an unbounded list of equal pending peaks; with this, one
+          // pending peak suffices and OnlineExtrema confirms exactly these extrema.
+          if (other > value || (step < 0 && other == value)) return false;
+          if (value - other >= hysteresis) return true;
         }
         return false;
       };

@@ -61,7 +61,30 @@ void separate(std::vector<PendingRegion>& pending, int frames) {
   }
 }
 
+/// Confidence regions are what the (sorted, separated) pending regions leave.
+Regions regions_around(std::vector<PendingRegion> pending, int frames) {
+  std::sort(pending.begin(), pending.end(), [](const PendingRegion& x, const PendingRegion& y) {
+    return x.provisional < y.provisional;
+  });
+  separate(pending, frames);
+  Regions regions;
+  int start = 0;
+  for (const PendingRegion& p : pending) {
+    regions.confidence.push_back({start, p.frames.start - 1});
+    start = p.frames.end + 1;
+  }
+  regions.confidence.push_back({start, frames - 1});
+  regions.pending = std::move(pending);
+  return regions;
+}
+
 }  // namespace
+
+Regions build_fused_regions(const std::vector<Candidate>& candidates, int frames) {
+  std::vector<PendingRegion> pending;
+  for (const Candidate& c : candidates) pending.push_back({c.window, c.frame, true, true});
+  return regions_around(std::move(pending), frames);
+}
 
 Regions build_regions(const std::vector<Candidate>& angle, const std::vector<Candidate>& distance,
                       int frames, const RegionParams& params) {
@@ -77,20 +100,7 @@ Regions build_regions(const std::vector<Candidate>& angle, const std::vector<Can
     if (!angle_used[i]) pending.push_back({angle[i].window, angle[i].frame, true, false});
   for (std::size_t j = 0; j < distance.size() && params.keep_unpaired; ++j)
     if (!distance_used[j]) pending.push_back({distance[j].window, distance[j].frame, false, true});
-  std::sort(pending.begin(), pending.end(), [](const PendingRegion& x, const PendingRegion& y) {
-    return x.provisional < y.provisional;
-  });
-  separate(pending, frames);
-
-  Regions regions;
-  int start = 0;
-  for (const PendingRegion& p : pending) {
-    regions.confidence.push_back({start, p.frames.start - 1});
-    start = p.frames.end + 1;
-  }
-  regions.confidence.push_back({start, frames - 1});
-  regions.pending = std::move(pending);
-  return regions;
+  return regions_around(std::move(pending), frames);
 }
 
 }  // namespace mocapseg

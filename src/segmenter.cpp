@@ -1,11 +1,26 @@
 #include "mocapseg/segmenter.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace mocapseg {
 
+Method parse_method(const std::string& name) {
+  if (name == "paper") return Method::paper;
+  if (name == "divergence") return Method::divergence;
+  throw std::invalid_argument("unknown method '" + name + "' (paper, divergence)");
+}
+
+std::string to_string(Method method) {
+  return method == Method::paper ? "paper" : "divergence";
+}
+
 nlohmann::json to_json(const SegmenterParams& p) {
   return {
+      {"method", to_string(p.method)},
+      {"window", p.divergence.window},
+      {"threshold", p.divergence.threshold},
+      {"shrinkage", p.divergence.shrinkage},
       {"q", p.ccf.ppca.q},
       {"scatter_over_frames", p.ccf.ppca.scatter_over_frames},
       {"sigma", p.ccf.sigma},
@@ -47,10 +62,19 @@ Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& p
   result.frames = features.frames();
   result.angle_ccf = compute_ccf(features.angles, params.ccf);
   result.distance_ccf = compute_ccf(features.distances, params.ccf);
-  result.angle_candidates = coarse_segment(result.angle_ccf.normalised, params.coarse);
-  result.distance_candidates = coarse_segment(result.distance_ccf.normalised, params.coarse);
-  result.regions = build_regions(result.angle_candidates, result.distance_candidates,
-                                 result.frames, params.regions);
+  if (params.method == Method::paper) {
+    result.angle_candidates = coarse_segment(result.angle_ccf.normalised, params.coarse);
+    result.distance_candidates = coarse_segment(result.distance_ccf.normalised, params.coarse);
+    result.regions = build_regions(result.angle_candidates, result.distance_candidates,
+                                   result.frames, params.regions);
+  } else {
+    result.score = divergence_score(features, params.divergence);
+    result.threshold = params.divergence.threshold;
+    result.angle_candidates = result.distance_candidates =
+        score_peaks(result.score, params.divergence.threshold, params.coarse.min_segment,
+                    params.divergence.window);
+    result.regions = build_fused_regions(result.angle_candidates, result.frames);
+  }
   result.boundaries = refine_boundaries(features, result.regions, params.refine);
   std::sort(result.boundaries.begin(), result.boundaries.end());
   result.boundaries = merge_short_segments(result, params.coarse.min_segment);

@@ -18,8 +18,11 @@ namespace {
 // Layout, pixels.
 constexpr double kLeft = 56;          // room for the y tick labels
 constexpr double kRight = 16;
-constexpr double kFirstTop = 84;      // title, legend and the seconds axis above
+constexpr double kLegendTop = 46;     // first legend row's baseline, below the title
+constexpr double kLegendRow = 18;
+constexpr double kAxisAbove = 38;     // from the last legend row to the first panel: seconds axis
 constexpr double kCcfHeight = 180;
+constexpr double kCcfPad = 6;         // CCF units above 180 and below 0
 constexpr double kExtraHeight = 120;
 constexpr double kTruthHeight = 34;
 constexpr double kGap = 12;
@@ -229,13 +232,15 @@ void write_panel_frame(std::ostream& out, const XAxis& axis, const Panel& panel,
   out << "<rect x=\"" << num(axis.left) << "\" y=\"" << num(panel.top) << "\" width=\""
       << num(axis.width) << "\" height=\"" << num(panel.height)
       << "\" fill=\"none\" stroke=\"#888888\" stroke-width=\"1\"/>\n";
-  if (!caption.empty()) {
-    const double w = text_width(caption) + 10;
-    out << "<rect x=\"" << num(axis.left + 1) << "\" y=\"" << num(panel.top + 1) << "\" width=\""
-        << num(w) << "\" height=\"17.0\" fill=\"#ffffff\" fill-opacity=\"0.85\"/>\n";
-    write_text(out, axis.left + 6, panel.top + 13.5, caption, "start", 11,
-               " font-weight=\"bold\"");
-  }
+  if (caption.empty()) return;
+  // A rotated title left of the tick labels, shortened to the panel's height.
+  std::string text = caption;
+  const auto fits = static_cast<std::size_t>(std::max((panel.height - 8) / kCharWidth, 4.0));
+  if (text.size() > fits) text = text.substr(0, fits - 3) + "...";
+  const double x = axis.left - 40, y = panel.top + panel.height / 2;
+  out << "<text x=\"0\" y=\"0\" transform=\"translate(" << num(x) << ' ' << num(y)
+      << ") rotate(-90)\" font-size=\"11.0\" font-weight=\"bold\" text-anchor=\"middle\">"
+      << escape(text) << "</text>\n";
 }
 
 /// y range of an extra curve: its finite values and threshold, padded by 5 %.
@@ -261,15 +266,23 @@ std::pair<double, double> extra_range(const PlotCurve& curve, int frames) {
 }
 
 struct LegendItem {
-  enum Kind { line, dashed, band, swatch } kind;
+  enum Kind { line, dashed, band, swatch, marker } kind;
   std::string colour;
   double opacity;
   std::string text;
 };
 
-void write_legend(std::ostream& out, const std::vector<LegendItem>& items, double x, double y) {
+/// Writes the legend in rows from (left, y), wrapping before `right`; returns the last row's y.
+double write_legend(std::ostream& out, const std::vector<LegendItem>& items, double left,
+                    double right, double y) {
   out << "<g class=\"legend\" fill=\"" << kTextColour << "\">\n";
+  double x = left;
   for (const LegendItem& item : items) {
+    const double item_width = 28 + text_width(item.text);
+    if (x > left && x + item_width > right) {
+      x = left;
+      y += kLegendRow;
+    }
     switch (item.kind) {
       case LegendItem::line:
       case LegendItem::dashed:
@@ -284,11 +297,17 @@ void write_legend(std::ostream& out, const std::vector<LegendItem>& items, doubl
             << item.colour << "\" fill-opacity=\"" << fixed(item.opacity, 2)
             << "\" stroke=\"#999999\" stroke-width=\"0.5\"/>\n";
         break;
+      case LegendItem::marker:
+        out << "<path d=\"M" << num(x + 7) << ',' << num(y - 10) << " L" << num(x + 15) << ','
+            << num(y - 10) << " L" << num(x + 11) << ',' << num(y - 3) << " Z\" fill=\""
+            << item.colour << "\"/>\n";
+        break;
     }
     write_text(out, x + 28, y, item.text, "start", 11);
-    x += 28 + text_width(item.text) + 18;
+    x += item_width + 18;
   }
   out << "</g>\n";
+  return y;
 }
 
 }  // namespace
@@ -298,9 +317,30 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
   const double width = std::max(options.width, 400);
   XAxis axis{kLeft, width - kLeft - kRight, frames};
 
+  // Legend first: its rows push the panels down.
+  std::vector<LegendItem> legend{
+      {LegendItem::line, kAngleColour, 1, "angle CCF"},
+      {LegendItem::line, kDistanceColour, 1, "distance CCF"},
+      {LegendItem::band, kConfidenceFill, kConfidenceOpacity * 2, "confidence region"},
+      {LegendItem::band, kPendingFill, kPendingOpacity, "pending region"},
+      {LegendItem::line, kBoundaryColour, 1, "boundary"},
+      {LegendItem::dashed, kProvisionalColour, 1, "provisional frame"},
+      {LegendItem::marker, "#555555", 1, "coarse candidate"}};
+  for (const PlotCurve& curve : options.extra)
+    legend.push_back({LegendItem::line, kExtraColour, 1, curve.name});
+  if (std::any_of(options.extra.begin(), options.extra.end(),
+                  [](const PlotCurve& c) { return c.threshold.has_value(); }))
+    legend.push_back({LegendItem::dashed, kThresholdColour, 1, "threshold"});
+  if (options.truth != nullptr)
+    legend.push_back({LegendItem::swatch, kLabelColours[0], 1, "truth segment (label)"});
+  std::ostringstream legend_svg;
+  const double first_top =
+      write_legend(legend_svg, legend, axis.left, axis.right(), kLegendTop) + kAxisAbove;
+
   // Panels, top to bottom.
-  Panel angle{kFirstTop, kCcfHeight, 0, 180};
-  Panel distance{angle.bottom() + kGap, kCcfHeight, 0, 180};
+  // [0, 180] with a little room so extrema do not run along the frame.
+  Panel angle{first_top, kCcfHeight, -kCcfPad, 180 + kCcfPad};
+  Panel distance{angle.bottom() + kGap, kCcfHeight, -kCcfPad, 180 + kCcfPad};
   std::vector<Panel> extras;
   double bottom = distance.bottom();
   for (const PlotCurve& curve : options.extra) {
@@ -342,23 +382,11 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
   std::snprintf(summary, sizeof summary, "%d frames (%.1f s at %.0f fps), %zu boundaries, %zu pending regions",
                 result.frames, result.frames / kCmuFps, kCmuFps, result.boundaries.size(),
                 result.regions.pending.size());
-  write_text(out, axis.right(), 22, summary, "end", 11);
+  // The summary right-aligned on the title row, when a long title leaves room for it.
+  if (text_width(options.title) * 16 / 11 * 1.1 + text_width(summary) + 24 <= axis.width)
+    write_text(out, axis.right(), 22, summary, "end", 11);
   out << "</g>\n";
-  std::vector<LegendItem> legend{
-      {LegendItem::line, kAngleColour, 1, "angle CCF"},
-      {LegendItem::line, kDistanceColour, 1, "distance CCF"},
-      {LegendItem::band, kConfidenceFill, kConfidenceOpacity * 2, "confidence region"},
-      {LegendItem::band, kPendingFill, kPendingOpacity, "pending region"},
-      {LegendItem::line, kBoundaryColour, 1, "boundary"},
-      {LegendItem::dashed, kProvisionalColour, 1, "provisional frame"}};
-  for (const PlotCurve& curve : options.extra)
-    legend.push_back({LegendItem::line, kExtraColour, 1, curve.name});
-  if (std::any_of(options.extra.begin(), options.extra.end(),
-                  [](const PlotCurve& c) { return c.threshold.has_value(); }))
-    legend.push_back({LegendItem::dashed, kThresholdColour, 1, "threshold"});
-  if (options.truth != nullptr)
-    legend.push_back({LegendItem::swatch, kLabelColours[0], 1, "truth segment (label)"});
-  write_legend(out, legend, axis.left, 46);
+  out << legend_svg.str();
 
   // Seconds axis above the first panel.
   out << "<g class=\"seconds-axis\" fill=\"" << kTextColour << "\">\n";
@@ -369,7 +397,7 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
         << "\" y2=\"" << num(angle.top) << "\" stroke=\"" << kTextColour << "\"/>\n";
     write_text(out, x, angle.top - 7, fixed(s, second_decimals), "middle", 10);
   }
-  write_text(out, axis.left - 6, angle.top - 7, "s", "end", 10, " font-style=\"italic\"");
+  write_text(out, axis.left - 12, angle.top - 7, "s", "end", 10, " font-style=\"italic\"");
   out << "</g>\n";
 
   // Grids and y axes.
@@ -385,10 +413,13 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
     write_rect(out, "confidence", axis.x(c.start), span_top, axis.x(c.end + 1) - axis.x(c.start),
                span_height, kConfidenceFill, kConfidenceOpacity);
   }
-  for (const PendingRegion& p : result.regions.pending)
-    write_rect(out, "pending", axis.x(p.frames.start), span_top,
-               axis.x(p.frames.end + 1) - axis.x(p.frames.start), span_height, kPendingFill,
+  for (const PendingRegion& p : result.regions.pending) {
+    // At least 3 px wide so a one-frame region stays visible.
+    const double x0 = axis.x(p.frames.start), x1 = axis.x(p.frames.end + 1);
+    const double w = std::max(x1 - x0, 3.0);
+    write_rect(out, "pending", (x0 + x1 - w) / 2, span_top, w, span_height, kPendingFill,
                kPendingOpacity);
+  }
   out << "</g>\n";
 
   // Curves.

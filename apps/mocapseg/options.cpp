@@ -17,6 +17,15 @@ void add_take_options(CLI::App& command, TakeOptions& take, bool required) {
 
 void SegmenterOptions::add_to(CLI::App& c) {
   SegmenterParams& p = params_;
+  c.add_option("--method", method_, "change detector: divergence | paper")->capture_default_str();
+  c.add_option("--window", p.divergence.window, "divergence: frames in each window")
+      ->check(CLI::Range(2, 100000))->capture_default_str();
+  c.add_option("--threshold", p.divergence.threshold,
+               "divergence: peak threshold, nats per dimension")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--shrinkage", p.divergence.shrinkage,
+               "divergence: covariance shrinkage towards the diagonal")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   c.add_option("--q", p.ccf.ppca.q, "PPCA principal directions kept (eq. 11)")
       ->check(CLI::Range(1, kFeatureDims - 1))->capture_default_str();
   c.add_option("--scatter-over-frames", p.ccf.ppca.scatter_over_frames,
@@ -58,6 +67,7 @@ void SegmenterOptions::add_to(CLI::App& c) {
 SegmenterParams SegmenterOptions::params() const {
   SegmenterParams p = params_;
   try {
+    p.method = parse_method(method_);
     p.coarse.test = parse_run_test(run_test_);
     p.refine.mode = parse_refine_mode(refine_);
   } catch (const std::invalid_argument& e) {

@@ -25,6 +25,7 @@ class SegmenterOptions {
 
  private:
   SegmenterParams params_;
+  std::string method_ = to_string(SegmenterParams{}.method);
   std::string run_test_ = to_string(CoarseParams{}.test);
   std::string refine_ = to_string(RefineParams{}.mode);
 };

@@ -17,8 +17,11 @@ struct Extremum {
 
 /// Local maxima (or minima) of `signal`: a frame whose value exceeds its left neighbour and is
 /// not exceeded by its right one (the first frame of a plateau). `hysteresis` > 0 keeps only
-/// extrema the signal leaves by at least that much on both sides (what the streaming filter can
-/// confirm); 0 keeps every one.
+/// extrema the signal leaves by at least that much on both sides: on the left it must have
+/// fallen that far since the last frame at or above the extremum (so of equal extrema with no
+/// such fall between them only the first is kept), on the right before anything exceeds it.
+/// 0 keeps every one. OnlineExtrema (online_filters.hpp) confirms exactly these, each as soon as
+/// the right-hand fall happens.
 [[nodiscard]] std::vector<Extremum> local_maxima(const Eigen::VectorXd& signal,
                                                  double hysteresis = 0);
 [[nodiscard]] std::vector<Extremum> local_minima(const Eigen::VectorXd& signal,

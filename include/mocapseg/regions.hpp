@@ -39,6 +39,10 @@ struct Regions {
                                     const std::vector<Candidate>& distance, int frames,
                                     const RegionParams& params);
 
+/// Regions of a detector that fuses both feature sets into one candidate list: each candidate's
+/// window is its pending region (seen by both sets).
+[[nodiscard]] Regions build_fused_regions(const std::vector<Candidate>& candidates, int frames);
+
 /// Index pairs (i, j) matching a[i] to b[j] with |a[i] - b[j]| <= tolerance: nearest pairs first,
 /// one-to-one and order-preserving (no two pairs cross). Both inputs sorted ascending.
 [[nodiscard]] std::vector<std::pair<int, int>> match_nearest(const std::vector<int>& a,

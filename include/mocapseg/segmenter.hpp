@@ -7,6 +7,7 @@
 
 #include "mocapseg/ccf.hpp"
 #include "mocapseg/coarse.hpp"
+#include "mocapseg/divergence.hpp"
 #include "mocapseg/features.hpp"
 #include "mocapseg/refine.hpp"
 #include "mocapseg/regions.hpp"
@@ -14,8 +15,20 @@
 
 namespace mocapseg {
 
+/// The change detector that proposes boundaries; everything after it (regions, refinement,
+/// verification) is shared.
+enum class Method {
+  paper,       ///< the paper's CCF + coarse segmentation per feature set, then paired (look-ahead:
+               ///< the whole take offline)
+  divergence,  ///< two-window KL divergence on both feature sets (look-ahead: one window)
+};
+[[nodiscard]] Method parse_method(const std::string& name);
+[[nodiscard]] std::string to_string(Method method);
+
 struct SegmenterParams {
+  Method method = Method::paper;
   CcfParams ccf;
+  DivergenceParams divergence;
   CoarseParams coarse;
   RegionParams regions;
   RefineParams refine;
@@ -29,6 +42,8 @@ struct Segmentation {
   int frames = 0;
   Ccf angle_ccf, distance_ccf;
   std::vector<Candidate> angle_candidates, distance_candidates;
+  Eigen::VectorXd score;         ///< the detector's score per frame (paper: empty, the CCFs are it)
+  double threshold = 0;          ///< the detector's threshold on `score`
   Regions regions;
   std::vector<int> boundaries;   ///< refined, ascending: first frame of each segment but the first
   std::vector<Interval> segments;

@@ -1,0 +1,46 @@
+// A scale-free change detector on both feature sets: at every frame, the symmetric Kullback-Leibler
+// divergence between Gaussians fitted to the W frames before it and the W frames from it on.
+// A KL divergence does not change under any invertible affine map of the features, so its
+// threshold (nats per feature dimension) means the same on every take and every skeleton size,
+// unlike a threshold on the paper's [0, 180] scale, which each take's extremes set.
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mocapseg/coarse.hpp"
+#include "mocapseg/ccf.hpp"
+#include "mocapseg/features.hpp"
+
+namespace mocapseg {
+
+struct DivergenceParams {
+  /// Frames in each of the two windows (1 s): one to two cycles of the periodic behaviours
+  /// (jumping jacks, jogging, walking: 0.5-1.2 s per cycle), so a window's mean and spread describe
+  /// the behaviour, not the phase. It is also the detector's look-ahead.
+  int window = 120;
+  /// A candidate needs a peak of at least this many nats per dimension (the mean of the two
+  /// feature sets). 1 nat: the two windows' Gaussians are told apart with high confidence.
+  double threshold = 1.0;
+  /// Each window's covariance is shrunk this far towards the diagonal of the pair's pooled
+  /// covariance: 24 features over 120 correlated frames give covariances close to singular, and
+  /// a ratio of near-singular covariances is noise, not change. Scale-free (diag of the data).
+  double shrinkage = 0.2;
+};
+
+/// Score per frame t: divergence between frames [t - W, t) and [t, t + W), nats per dimension,
+/// averaged over the angle and distance sets; 0 where either window would leave the take.
+[[nodiscard]] Eigen::VectorXd divergence_score(const TakeFeatures& features,
+                                               const DivergenceParams& params);
+
+/// Candidates at the score's peaks above threshold, strongest first, none closer than
+/// `min_separation` frames to a stronger one; each window spans the frames around its peak where
+/// the score stays above half the peak (at most W either side).
+[[nodiscard]] std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
+                                                 int min_separation, int max_half_width);
+
+/// Symmetric KL divergence of two Gaussians, in nats (the whole, not per dimension).
+[[nodiscard]] double symmetric_kl(const Eigen::VectorXd& mean_a, const Eigen::MatrixXd& cov_a,
+                                  const Eigen::VectorXd& mean_b, const Eigen::MatrixXd& cov_b);
+
+}  // namespace mocapseg

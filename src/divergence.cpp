@@ -1,0 +1,108 @@
+#include "mocapseg/divergence.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace mocapseg {
+
+namespace {
+
+/// Prefix sums of rows and of their outer products, so any window's moments cost O(d^2).
+/// Rows are shifted by the first row first: the sums then stay small and cancel less.
+class PrefixMoments {
+ public:
+  explicit PrefixMoments(const FeatureMatrix& rows) : shift_(rows.row(0).transpose()) {
+    const auto n = rows.rows();
+    sum_.assign(static_cast<std::size_t>(n + 1), Vector12::Zero());
+    outer_.assign(static_cast<std::size_t>(n + 1), Matrix12::Zero());
+    for (Eigen::Index t = 0; t < n; ++t) {
+      const Vector12 x = rows.row(t).transpose() - shift_;
+      const auto k = static_cast<std::size_t>(t);
+      sum_[k + 1] = sum_[k] + x;
+      outer_[k + 1] = outer_[k] + x * x.transpose();
+    }
+  }
+
+  /// Mean and population covariance of rows [first, first + count).
+  void window(int first, int count, Vector12& mean, Matrix12& covariance) const {
+    const auto a = static_cast<std::size_t>(first), b = static_cast<std::size_t>(first + count);
+    const Vector12 centred_mean = (sum_[b] - sum_[a]) / count;
+    covariance = (outer_[b] - outer_[a]) / count - centred_mean * centred_mean.transpose();
+    mean = centred_mean + shift_;
+  }
+
+ private:
+  Vector12 shift_;
+  std::vector<Vector12> sum_;
+  std::vector<Matrix12> outer_;
+};
+
+void shrink(Matrix12& covariance, const Vector12& pooled_diagonal, double shrinkage) {
+  covariance = (1.0 - shrinkage) * covariance;
+  covariance.diagonal() += shrinkage * pooled_diagonal;
+}
+
+double window_divergence(const PrefixMoments& moments, int t, const DivergenceParams& params) {
+  Vector12 mean_before, mean_after;
+  Matrix12 cov_before, cov_after;
+  moments.window(t - params.window, params.window, mean_before, cov_before);
+  moments.window(t, params.window, mean_after, cov_after);
+  // Pooled diagonal: both windows' variances plus the spread of their means. A floor relative
+  // to its own mean keeps a dimension that never moves from dividing by zero.
+  const Vector12 gap = mean_after - mean_before;
+  Vector12 pooled = 0.5 * (cov_before.diagonal() + cov_after.diagonal()) +
+                    0.25 * gap.cwiseProduct(gap);
+  pooled = pooled.cwiseMax(1e-9 * std::max(pooled.mean(), 1e-300));
+  shrink(cov_before, pooled, params.shrinkage);
+  shrink(cov_after, pooled, params.shrinkage);
+  return symmetric_kl(mean_before, cov_before, mean_after, cov_after) / kFeatureDims;
+}
+
+}  // namespace
+
+double symmetric_kl(const Eigen::VectorXd& mean_a, const Eigen::MatrixXd& cov_a,
+                    const Eigen::VectorXd& mean_b, const Eigen::MatrixXd& cov_b) {
+  const Eigen::LLT<Eigen::MatrixXd> llt_a(cov_a), llt_b(cov_b);
+  const Eigen::VectorXd gap = mean_b - mean_a;
+  const auto d = static_cast<double>(mean_a.size());
+  const double traces = llt_a.solve(cov_b).trace() + llt_b.solve(cov_a).trace();
+  const double mahalanobis = gap.dot(llt_a.solve(gap)) + gap.dot(llt_b.solve(gap));
+  return 0.5 * (traces - 2.0 * d + mahalanobis);
+}
+
+Eigen::VectorXd divergence_score(const TakeFeatures& features, const DivergenceParams& params) {
+  const int frames = features.frames();
+  Eigen::VectorXd score = Eigen::VectorXd::Zero(frames);
+  if (params.window < 2 || frames < 2 * params.window) return score;
+  const PrefixMoments angles(features.angles), distances(features.distances);
+  for (int t = params.window; t + params.window <= frames; ++t)
+    score[t] = 0.5 * (window_divergence(angles, t, params) + window_divergence(distances, t, params));
+  return score;
+}
+
+std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
+                                   int min_separation, int max_half_width) {
+  const auto n = static_cast<int>(score.size());
+  std::vector<int> peaks;
+  for (int t = 1; t + 1 < n; ++t)
+    if (score[t] >= threshold && score[t] > score[t - 1] && score[t] >= score[t + 1])
+      peaks.push_back(t);
+  std::stable_sort(peaks.begin(), peaks.end(), [&](int a, int b) { return score[a] > score[b]; });
+  std::vector<Candidate> kept;
+  for (int peak : peaks) {
+    const bool too_close = std::any_of(kept.begin(), kept.end(), [&](const Candidate& c) {
+      return std::abs(c.frame - peak) < min_separation;
+    });
+    if (too_close) continue;
+    const double half = 0.5 * score[peak];
+    int first = peak, last = peak;
+    while (first > 0 && peak - first < max_half_width && score[first - 1] >= half) --first;
+    while (last + 1 < n && last - peak < max_half_width && score[last + 1] >= half) ++last;
+    kept.push_back({peak, {first, last}});
+  }
+  std::sort(kept.begin(), kept.end(),
+            [](const Candidate& a, const Candidate& b) { return a.frame < b.frame; });
+  return kept;
+}
+
+}  // namespace mocapseg

@@ -1,0 +1,132 @@
+// The mocapseg executable: exit codes, messages and output shape, run as a user would.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "data_paths.hpp"
+
+namespace mocapseg {
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+CliRun run_cli(const std::string& arguments) {
+  const std::string command = std::string(MOCAPSEG_CLI) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  CliRun run{-1, ""};
+  if (pipe == nullptr) return run;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) run.output += buffer.data();
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string write_temp(const std::string& name, const std::string& contents) {
+  const auto path = std::filesystem::temp_directory_path() / ("mocapseg_cli_" + name);
+  std::ofstream(path, std::ios::binary) << contents;
+  return path.string();
+}
+
+std::string take_args(const std::string& amc) {
+  return "--asf " + testing::data_path("cmu/13.asf") + " --amc " + amc;
+}
+
+TEST(Cli, SegmentPrintsTheDocumentedJson) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const CliRun run = run_cli("segment " + take_args(testing::data_path("cmu/13_30.amc")) +
+                          " --frames 1200 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(run.output);
+  EXPECT_EQ(json["take"], "13_30");
+  EXPECT_EQ(json["frames"], 1200);
+  EXPECT_EQ(json["fps"], 120.0);
+  int next = 0;
+  for (const auto& s : json["segments"]) {
+    EXPECT_EQ(s["start"].get<int>(), next);
+    next = s["end"].get<int>() + 1;
+  }
+  EXPECT_EQ(next, 1200);
+  for (const char* key : {"boundaries", "confidence", "pending", "params"})
+    EXPECT_TRUE(json.contains(key)) << key;
+  EXPECT_EQ(json["params"]["q"], 3);
+  EXPECT_EQ(json["params"]["sigma"], 7.0);
+  EXPECT_EQ(json["params"]["components"], 3);
+}
+
+TEST(Cli, ParametersAreSettableAndRecorded) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const CliRun run = run_cli("segment " + take_args(testing::data_path("cmu/13_30.amc")) +
+                          " --frames 600 --tval 20 --q 2 --refine halves 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(run.output);
+  EXPECT_EQ(json["params"]["tval"], 20.0);
+  EXPECT_EQ(json["params"]["q"], 2);
+  EXPECT_EQ(json["params"]["refine"], "halves");
+}
+
+TEST(Cli, CsvFormat) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const CliRun run = run_cli("segment " + take_args(testing::data_path("cmu/13_30.amc")) +
+                          " --frames 300 --format csv 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0);
+  EXPECT_EQ(run.output.rfind("take,segment,start,end,frames\n", 0), 0u) << run.output;
+}
+
+TEST(Cli, GarbageAmcFailsWithFileAndLine) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string amc = write_temp("garbage.amc", ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 1 2 x\n");
+  const CliRun run = run_cli("segment " + take_args(amc));
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find(amc + ":4:"), std::string::npos) << run.output;
+}
+
+TEST(Cli, EmptyAndMissingFilesFailCleanly) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string empty = write_temp("empty.amc", "");
+  CliRun run = run_cli("segment " + take_args(empty));
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("expected at least one frame"), std::string::npos) << run.output;
+  run = run_cli("segment --asf /nonexistent.asf --amc " + empty);
+  EXPECT_NE(run.exit_code, 0);
+}
+
+TEST(Cli, TruncatedLastFrameIsReportedAndDropped) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  std::ifstream in(testing::data_path("cmu/13_30.amc"), std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.resize(text.size() - 40);  // cut inside the last frame
+  const CliRun run = run_cli("segment " + take_args(write_temp("cut.amc", text)) + " --format csv");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("truncated"), std::string::npos) << run.output;
+}
+
+TEST(Cli, EvalScoresStdinAgainstTruth) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string segmentation = write_temp(
+      "seg.json", R"({"take":"13_30","frames":2465,"segments":[{"start":0,"end":215},)"
+                  R"({"start":216,"end":803},{"start":804,"end":1415},{"start":1416,"end":1931},)"
+                  R"({"start":1932,"end":2464}]})");
+  const CliRun run = run_cli("eval --truth " + testing::data_path("truth/13_30.txt") +
+                          " --format json < " + segmentation);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(run.output);
+  EXPECT_DOUBLE_EQ(json["takes"][0]["at_60"]["f1"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(json["takes"][0]["max_error_rate"].get<double>(), 0.0);
+}
+
+TEST(Cli, UnknownOptionValueIsRejected) {
+  const CliRun run = run_cli("segment --asf a --amc b --refine sideways");
+  EXPECT_NE(run.exit_code, 0);
+}
+
+}  // namespace
+}  // namespace mocapseg

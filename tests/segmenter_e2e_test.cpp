@@ -1,0 +1,67 @@
+// End-to-end: the offline segmenter with default parameters on the three labelled shared takes.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "data_paths.hpp"
+#include "mocapseg/evaluation.hpp"
+#include "mocapseg/segmenter.hpp"
+
+namespace mocapseg {
+namespace {
+
+using testing::data_path;
+
+struct TakeResult {
+  Segmentation segmentation;
+  Evaluation evaluation;
+  Truth truth;
+};
+
+TakeResult run_take(const testing::SharedTake& take) {
+  const Skeleton skeleton = read_asf(data_path("cmu/" + take.subject + ".asf"));
+  const Motion motion = read_amc(data_path("cmu/" + take.take + ".amc"), skeleton);
+  TakeResult result;
+  result.segmentation = segment_take(compute_features(skeleton, motion), SegmenterParams{});
+  result.truth = read_truth(data_path("truth/" + take.take + ".txt"), motion.frames());
+  result.evaluation = evaluate(result.segmentation.segments, result.truth);
+  return result;
+}
+
+TEST(SegmenterEndToEnd, Take13_30GivesFiveSegmentsWithinOneSecond) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const TakeResult r = run_take(testing::kSharedTakes[0]);
+  ASSERT_EQ(r.segmentation.segments.size(), 5u);
+  const auto truth = boundaries_from_segments(r.truth.segments);
+  ASSERT_EQ(truth.size(), 4u);
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    EXPECT_LE(std::abs(r.segmentation.boundaries[i] - truth[i]), 120)
+        << "boundary " << i << " at " << r.segmentation.boundaries[i] << ", truth " << truth[i];
+}
+
+TEST(SegmenterEndToEnd, MeanBoundaryF1AtOneSecondOverSharedTakes) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  double total = 0;
+  for (const auto& take : testing::kSharedTakes) {
+    const TakeResult r = run_take(take);
+    ::testing::Test::RecordProperty(take.take + "_f1_120", std::to_string(r.evaluation.at_120.f1));
+    total += r.evaluation.at_120.f1;
+  }
+  EXPECT_GE(total / 3.0, 0.85);
+}
+
+TEST(SegmenterEndToEnd, OutputCoversEveryFrameAndIsDeterministic) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const TakeResult first = run_take(testing::kSharedTakes[2]);
+  const TakeResult second = run_take(testing::kSharedTakes[2]);
+  EXPECT_EQ(first.segmentation.boundaries, second.segmentation.boundaries);
+  int next = 0;
+  for (const Interval& s : first.segmentation.segments) {
+    EXPECT_EQ(s.start, next);
+    next = s.end + 1;
+  }
+  EXPECT_EQ(next, first.segmentation.frames);
+}
+
+}  // namespace
+}  // namespace mocapseg
