@@ -37,11 +37,6 @@ class PrefixMoments {
   std::vector<Matrix12> outer_;
 };
 
-void shrink(Matrix12& covariance, const Vector12& pooled_diagonal, double shrinkage) {
-  covariance = (1.0 - shrinkage) * covariance;
-  covariance.diagonal() += shrinkage * pooled_diagonal;
-}
-
 double window_divergence(const PrefixMoments& moments, int t, const DivergenceParams& params) {
   Vector12 mean_before, mean_after;
   Matrix12 cov_before, cov_after;
@@ -53,22 +48,17 @@ double window_divergence(const PrefixMoments& moments, int t, const DivergencePa
   Vector12 pooled = 0.5 * (cov_before.diagonal() + cov_after.diagonal()) +
                     0.25 * gap.cwiseProduct(gap);
   pooled = pooled.cwiseMax(1e-9 * std::max(pooled.mean(), 1e-300));
-  shrink(cov_before, pooled, params.shrinkage);
-  shrink(cov_after, pooled, params.shrinkage);
-  return symmetric_kl(mean_before, cov_before, mean_after, cov_after) / kFeatureDims;
+  const double keep = 1.0 - params.shrinkage;
+  const Vector12 var_before = keep * cov_before.diagonal() + params.shrinkage * pooled;
+  const Vector12 var_after = keep * cov_after.diagonal() + params.shrinkage * pooled;
+  const Vector12 ratio = var_before.cwiseQuotient(var_after);
+  const Vector12 precision_sum = var_before.cwiseInverse() + var_after.cwiseInverse();
+  const Vector12 kl = 0.5 * (ratio + ratio.cwiseInverse() - Vector12::Constant(2.0) +
+                             gap.cwiseProduct(gap).cwiseProduct(precision_sum));
+  return kl.mean();
 }
 
 }  // namespace
-
-double symmetric_kl(const Eigen::VectorXd& mean_a, const Eigen::MatrixXd& cov_a,
-                    const Eigen::VectorXd& mean_b, const Eigen::MatrixXd& cov_b) {
-  const Eigen::LLT<Eigen::MatrixXd> llt_a(cov_a), llt_b(cov_b);
-  const Eigen::VectorXd gap = mean_b - mean_a;
-  const auto d = static_cast<double>(mean_a.size());
-  const double traces = llt_a.solve(cov_b).trace() + llt_b.solve(cov_a).trace();
-  const double mahalanobis = gap.dot(llt_a.solve(gap)) + gap.dot(llt_b.solve(gap));
-  return 0.5 * (traces - 2.0 * d + mahalanobis);
-}
 
 Eigen::VectorXd divergence_score(const TakeFeatures& features, const DivergenceParams& params) {
   const int frames = features.frames();

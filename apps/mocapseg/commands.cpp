@@ -66,6 +66,8 @@ struct SegmentCommand {
         labels = read_truth(truth, result.frames);
         plot.truth = &labels;
       }
+      if (result.score.size() > 0)  // the detector's own evidence, beside the CCFs
+        plot.extra.push_back({"detector score (nats/dim)", result.score, result.threshold});
       write_svg_file(svg, result, plot);
     }
     if (format == "csv") {

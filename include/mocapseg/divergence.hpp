@@ -1,8 +1,9 @@
 // A scale-free change detector on both feature sets: at every frame, the symmetric Kullback-Leibler
-// divergence between Gaussians fitted to the W frames before it and the W frames from it on.
-// A KL divergence does not change under any invertible affine map of the features, so its
-// threshold (nats per feature dimension) means the same on every take and every skeleton size,
-// unlike a threshold on the paper's [0, 180] scale, which each take's extremes set.
+// divergence between diagonal Gaussians fitted to the W frames before it and the W frames from it
+// on, per dimension. A KL divergence does not change when a feature is rescaled, so its threshold
+// (nats per feature dimension) means the same on every take, unlike a threshold on the paper's
+// [0, 180] scale, which each take's extremes set. Status: experimental (`--method divergence`);
+// README "Accuracy" shows it does not yet beat the paper's detector.
 #pragma once
 
 #include <Eigen/Dense>
@@ -22,9 +23,9 @@ struct DivergenceParams {
   /// A candidate needs a peak of at least this many nats per dimension (the mean of the two
   /// feature sets). 1 nat: the two windows' Gaussians are told apart with high confidence.
   double threshold = 1.0;
-  /// Each window's covariance is shrunk this far towards the diagonal of the pair's pooled
-  /// covariance: 24 features over 120 correlated frames give covariances close to singular, and
-  /// a ratio of near-singular covariances is noise, not change. Scale-free (diag of the data).
+  /// Each window's variances are shrunk this far towards the pair's pooled variance (both windows
+  /// and the spread of their means): a feature that barely moves in one window would otherwise
+  /// make any small change look infinitely surprising. Scale-free.
   double shrinkage = 0.2;
 };
 
@@ -39,8 +40,5 @@ struct DivergenceParams {
 [[nodiscard]] std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
                                                  int min_separation, int max_half_width);
 
-/// Symmetric KL divergence of two Gaussians, in nats (the whole, not per dimension).
-[[nodiscard]] double symmetric_kl(const Eigen::VectorXd& mean_a, const Eigen::MatrixXd& cov_a,
-                                  const Eigen::VectorXd& mean_b, const Eigen::MatrixXd& cov_b);
 
 }  // namespace mocapseg
