@@ -75,7 +75,9 @@ TEST(FuzzCorpus, AmcSeeds) {
         const mocapseg::Motion motion =
             mocapseg::parse_amc(text, skeleton, path.string(), max_frames);
         EXPECT_GE(motion.frames(), 1);
-        if (max_frames > 0) EXPECT_LE(motion.frames(), max_frames);
+        if (max_frames > 0) {
+          EXPECT_LE(motion.frames(), max_frames);
+        }
         EXPECT_TRUE(motion.channels.allFinite());
       });
 }
