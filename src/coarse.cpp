@@ -36,24 +36,6 @@ std::vector<Extremum> local_peaks(const Eigen::VectorXd& signal, double sign, do
   return peaks;
 }
 
-bool run_test_passes(RunTest test, const std::vector<Extremum>& extrema, std::size_t first,
-                     std::size_t last, double tval) {
-  const auto count = static_cast<double>(last - first + 1);
-  double mean = 0;
-  for (std::size_t k = first; k <= last; ++k) mean += extrema[k].value;
-  mean /= count;
-  double variance = 0;
-  for (std::size_t k = first; k <= last; ++k)
-    variance += (extrema[k].value - mean) * (extrema[k].value - mean);
-  const double std_dev = std::sqrt(variance / count);
-  switch (test) {
-    case RunTest::std_dev: return std_dev > tval;
-    case RunTest::deviation: return std::abs(extrema[last].value - mean) > tval;
-    case RunTest::literal: return std::abs(std_dev - mean) > tval;
-  }
-  return false;
-}
-
 Candidate candidate_between(int left, int right) {
   return {left + (right - left) / 2, {left, right}};
 }
@@ -88,19 +70,46 @@ std::string to_string(RunTest test) {
   return "?";
 }
 
+std::optional<Candidate> RunWalker::push(const Extremum& extremum) noexcept {
+  ++count_;
+  sum_ += extremum.value;
+  sum_squares_ += extremum.value * extremum.value;
+  const Extremum previous = previous_;
+  previous_ = extremum;
+  if (count_ < 2) return std::nullopt;
+  const double mean = sum_ / count_;
+  const double std_dev = std::sqrt(std::max(0.0, sum_squares_ / count_ - mean * mean));
+  bool passes = false;
+  switch (test_) {
+    case RunTest::std_dev: passes = std_dev > tval_; break;
+    case RunTest::deviation: passes = std::abs(extremum.value - mean) > tval_; break;
+    case RunTest::literal: passes = std::abs(std_dev - mean) > tval_; break;
+  }
+  if (!passes) return std::nullopt;
+  count_ = 1;  // the run restarts at the newest extremum
+  sum_ = extremum.value;
+  sum_squares_ = extremum.value * extremum.value;
+  return candidate_between(previous.frame, extremum.frame);
+}
+
+bool CutMerger::push(const Candidate& cut) {
+  if (!candidates_.empty() && cut.window.start <= candidates_.back().window.end &&
+      cut.window.end >= candidates_.back().window.start) {
+    const Interval& last = candidates_.back().window;
+    const Interval overlap{std::max(last.start, cut.window.start), std::min(last.end, cut.window.end)};
+    candidates_.back() = candidate_between(overlap.start, overlap.end);
+    return true;
+  }
+  candidates_.push_back(cut);
+  return false;
+}
+
 std::vector<Candidate> cut_extrema(const std::vector<Extremum>& extrema,
                                    const CoarseParams& params) {
   std::vector<Candidate> cuts;
-  std::size_t index = 0, i = 1;
-  while (index + i < extrema.size()) {
-    if (run_test_passes(params.test, extrema, index, index + i, params.tval)) {
-      cuts.push_back(candidate_between(extrema[index + i - 1].frame, extrema[index + i].frame));
-      index += i;
-      i = 1;
-    } else {
-      ++i;
-    }
-  }
+  RunWalker walker(params);
+  for (const Extremum& extremum : extrema)
+    if (const auto cut = walker.push(extremum)) cuts.push_back(*cut);
   return cuts;
 }
 
@@ -111,17 +120,9 @@ std::vector<Candidate> combine_cuts(std::vector<Candidate> maxima_cuts,
   all.insert(all.end(), minima_cuts.begin(), minima_cuts.end());
   std::sort(all.begin(), all.end(),
             [](const Candidate& a, const Candidate& b) { return a.window.start < b.window.start; });
-  std::vector<Candidate> merged;
-  for (const Candidate& cut : all) {
-    if (!merged.empty() && cut.window.start <= merged.back().window.end) {
-      Interval& overlap = merged.back().window;
-      overlap = {std::max(overlap.start, cut.window.start), std::min(overlap.end, cut.window.end)};
-      merged.back() = candidate_between(overlap.start, overlap.end);
-    } else {
-      merged.push_back(cut);
-    }
-  }
-  return enforce_min_segment(std::move(merged), signal, params.min_segment);
+  CutMerger merger;
+  for (const Candidate& cut : all) merger.push(cut);
+  return enforce_min_segment(std::move(merger.candidates()), signal, params.min_segment);
 }
 
 std::vector<Candidate> enforce_min_segment(std::vector<Candidate> candidates,

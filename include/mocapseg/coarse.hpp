@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,36 @@ struct CoarseParams {
   /// or two motion cycles is not a behaviour a user cuts a clip for.
   int min_segment = 180;
   double hysteresis = 0;            ///< on [0, 180]; see local_maxima
+};
+
+/// Step 2 one extremum at a time (offline and streaming share it): the run is the extrema since
+/// the last cut, the newest last; when the test on the run passes, a cut falls between the two
+/// newest and the run restarts at the newest. O(1) per extremum: the run keeps sums, not values.
+class RunWalker {
+ public:
+  explicit RunWalker(const CoarseParams& params) : test_(params.test), tval_(params.tval) {}
+  /// The cut this extremum causes, if any.
+  [[nodiscard]] std::optional<Candidate> push(const Extremum& extremum) noexcept;
+
+ private:
+  RunTest test_;
+  double tval_;
+  int count_ = 0;
+  double sum_ = 0, sum_squares_ = 0;
+  Extremum previous_;
+};
+
+/// Step 4's merge, one cut at a time: a cut whose window overlaps the last candidate's merges
+/// into it (the window becomes the overlap); otherwise it starts a new candidate.
+class CutMerger {
+ public:
+  /// True if `cut` merged into the last candidate, false if it was appended.
+  bool push(const Candidate& cut);
+  [[nodiscard]] const std::vector<Candidate>& candidates() const { return candidates_; }
+  [[nodiscard]] std::vector<Candidate>& candidates() { return candidates_; }
+
+ private:
+  std::vector<Candidate> candidates_;
 };
 
 /// Step 2 for one extremum sequence: walk the run, cut between elements index+i-1 and index+i
