@@ -12,7 +12,8 @@ set(mocapseg_fuzz_reader_sources
   ${mocapseg_SOURCE_DIR}/src/kinematics.cpp)
 
 foreach(target asf_fuzz amc_fuzz)
-  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp ${mocapseg_fuzz_reader_sources})
+  add_executable(${target}
+    ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp ${mocapseg_fuzz_reader_sources})
   target_include_directories(${target} PRIVATE
     ${mocapseg_SOURCE_DIR}/include ${mocapseg_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE Eigen3::Eigen)

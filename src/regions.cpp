@@ -33,6 +33,8 @@ std::vector<int> frames_of(const std::vector<Candidate>& candidates) {
   return frames;
 }
 
+}  // namespace
+
 PendingRegion paired_region(const Candidate& a, const Candidate& d) {
   const int low = std::min(a.frame, d.frame), high = std::max(a.frame, d.frame);
   Interval span{low, std::max(low, high - 1)};
@@ -41,6 +43,8 @@ PendingRegion paired_region(const Candidate& a, const Candidate& d) {
   if (!overlap.empty()) span = {std::min(span.start, overlap.start), std::max(span.end, overlap.end)};
   return {span, low + (high - low) / 2, true, true};
 }
+
+namespace {
 
 /// Clips neighbouring pending regions apart (at the midpoint of their provisional frames) and to
 /// the take, so every confidence region keeps at least one frame.

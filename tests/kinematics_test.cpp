@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "mocapseg/acclaim.hpp"
@@ -224,16 +225,16 @@ TEST(Features, RangesOnRealTakes) {
   // A walking/jumping take really moves the elbows and keeps the hands off the root.
   EXPECT_GT(features.angles.col(0).maxCoeff(), 0.3);
   EXPECT_GT(features.distances.col(2).minCoeff(), 0.05);
-  for (const char* take : {"14", "86"}) {
-    const Skeleton skeleton = mocapseg::read_asf((cmu_dir() / (std::string(take) + ".asf")).string());
-    const Motion motion = mocapseg::read_amc(
-        (cmu_dir() / (std::string(take) + (take[0] == '1' ? "_14.amc" : "_01.amc"))).string(),
-        skeleton, 500);
+  const std::pair<const char*, const char*> takes[] = {{"14.asf", "14_14.amc"},
+                                                      {"86.asf", "86_01.amc"}};
+  for (const auto& [asf, amc] : takes) {
+    const Skeleton skeleton = mocapseg::read_asf((cmu_dir() / asf).string());
+    const Motion motion = mocapseg::read_amc((cmu_dir() / amc).string(), skeleton, 500);
     const mocapseg::TakeFeatures f = mocapseg::compute_features(skeleton, motion);
     EXPECT_EQ(f.frames(), 500);
-    EXPECT_GE(f.angles.minCoeff(), 0.0) << take;
-    EXPECT_LE(f.angles.maxCoeff(), kPi) << take;
-    EXPECT_GE(f.distances.minCoeff(), 0.0) << take;
+    EXPECT_GE(f.angles.minCoeff(), 0.0) << amc;
+    EXPECT_LE(f.angles.maxCoeff(), kPi) << amc;
+    EXPECT_GE(f.distances.minCoeff(), 0.0) << amc;
   }
 }
 
@@ -250,7 +251,8 @@ TEST(Features, HandBuiltElbows) {
 
   // Every joint at the origin except the left arm: shoulder (clavicle end) at (0, 1, 0), elbow
   // (humerus end) 0.3 m along +x, wrist (radius end) 0.25 m further along +x: a straight arm.
-  JointPositions positions = JointPositions::Zero(3, static_cast<Eigen::Index>(skeleton.bones.size()));
+  const auto joints = static_cast<Eigen::Index>(skeleton.bones.size());
+  JointPositions positions = JointPositions::Zero(3, joints);
   positions.col(clavicle) = Vector3d(0, 1, 0);
   positions.col(humerus) = Vector3d(0.3, 1, 0);
   positions.col(radius) = Vector3d(0.55, 1, 0);

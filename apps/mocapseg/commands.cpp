@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "mocapseg/features.hpp"
 #include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
+#include "mocapseg/streaming.hpp"
 #include "mocapseg/svg_plot.hpp"
 #include "options.hpp"
 
@@ -189,6 +191,52 @@ struct EvalCommand {
     return score(loaded.name, result.segments, result.frames, truth_path);
   }
 
+  /// stdin holds either one segmentation object (`segment`) or JSON Lines events (`stream`):
+  /// then the `end` line's segments are scored and the events' delays summarised.
+  nlohmann::json score_stdin() const {
+    std::vector<nlohmann::json> lines;
+    std::string line;
+    for (int number = 1; std::getline(std::cin, line); ++number) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      try {
+        lines.push_back(nlohmann::json::parse(line));
+      } catch (const nlohmann::json::parse_error& e) {
+        if (number == 1) break;  // a pretty-printed object spans lines: parse it whole below
+        throw std::runtime_error("stdin:" + std::to_string(number) + ": " + e.what());
+      }
+    }
+    if (lines.size() == 1 && !lines[0].contains("type")) {
+      const nlohmann::json& input = lines[0];
+      return score(input.value("take", "stdin"), segments_from_json(input),
+                   input.at("frames").get<int>(), truth);
+    }
+    const auto end = std::find_if(lines.begin(), lines.end(), [](const nlohmann::json& j) {
+      return j.value("type", "") == "end";
+    });
+    if (end == lines.end()) throw std::runtime_error("stdin: no segmentation object and no 'end' event");
+    nlohmann::json row = score(end->value("take", "stdin"), segments_from_json(*end),
+                               end->at("frames").get<int>(), truth);
+    row["delay"] = {{"provisional", delay_summary(lines, "provisional")},
+                    {"refined", delay_summary(lines, "refined")}};
+    return row;
+  }
+
+  static nlohmann::json delay_summary(const std::vector<nlohmann::json>& events,
+                                      const std::string& type) {
+    std::vector<int> delays;
+    for (const auto& e : events)
+      if (e.value("type", "") == type) delays.push_back(e.at("emitted_at").get<int>() - e.at("frame").get<int>());
+    if (delays.empty()) return {{"count", 0}};
+    std::sort(delays.begin(), delays.end());
+    const auto at = [&](double q) {
+      return delays[static_cast<std::size_t>(q * static_cast<double>(delays.size() - 1) + 0.5)];
+    };
+    return {{"count", delays.size()},          {"median_frames", at(0.5)},
+            {"p90_frames", at(0.9)},           {"max_frames", delays.back()},
+            {"median_s", at(0.5) / kCmuFps},   {"p90_s", at(0.9) / kCmuFps},
+            {"max_s", delays.back() / kCmuFps}};
+  }
+
   void run() const {
     nlohmann::json rows = nlohmann::json::array();
     if (!suite.empty()) {
@@ -198,9 +246,7 @@ struct EvalCommand {
     } else if (!take.amc.empty()) {
       rows.push_back(score_take(take, truth));
     } else {
-      const nlohmann::json input = nlohmann::json::parse(std::cin);
-      rows.push_back(score(input.value("take", "stdin"), segments_from_json(input),
-                           input.at("frames").get<int>(), truth));
+      rows.push_back(score_stdin());
     }
     if (format == "json") {
       std::cout << nlohmann::json{{"takes", rows}, {"params", to_json(segmenter.params())}}.dump(2)
@@ -211,14 +257,77 @@ struct EvalCommand {
   }
 };
 
+nlohmann::json segments_json(const std::vector<Interval>& segments) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Interval& s : segments) list.push_back({{"start", s.start}, {"end", s.end}});
+  return list;
+}
+
+nlohmann::json event_json(const BoundaryEvent& e) {
+  return {{"type", to_string(e.type)}, {"id", e.id}, {"frame", e.frame},
+          {"emitted_at", e.emitted_at}, {"pending", {e.pending.start, e.pending.end}}};
+}
+
+struct StreamCommand {
+  TakeOptions take;
+  SegmenterOptions segmenter;
+  StreamParams stream;
+
+  void add_to(CLI::App& app) {
+    CLI::App* c = app.add_subcommand(
+        "stream", "run a take through the streaming segmenter as fast as possible; JSON Lines "
+                  "events on stdout");
+    add_take_options(*c, take, true);
+    segmenter.add_to(*c);
+    c->add_option("--ppca-window", stream.ppca_window, "sliding PPCA window, frames")
+        ->check(CLI::Range(24, 1 << 20))->capture_default_str();
+    c->add_option("--resolve-every", stream.resolve_every, "eigenvector re-solve cadence, frames")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    c->add_option("--history", stream.history, "frames of features kept for refinement")
+        ->check(CLI::Range(256, 1 << 24))->capture_default_str();
+    c->add_option("--stable-frames", stream.stable_frames,
+                  "S: frames without a new boundary before refining")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    c->add_option("--min-side", stream.min_side, "L: frames each side needs before refining")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    c->callback([this] { run(); });
+  }
+
+  void run() {
+    const LoadedTake loaded = load_take(take);
+    stream.segmenter = segmenter.params();
+    StreamingSegmenter segmenter_stream(loaded.skeleton, stream);
+    for (int t = 0; t < loaded.motion.frames(); ++t) {
+      const Frame frame{loaded.motion.channels.row(t).data(), t, t / kCmuFps};
+      for (const BoundaryEvent& e : segmenter_stream.push(frame)) std::cout << event_json(e).dump() << '\n';
+    }
+    for (const BoundaryEvent& e : segmenter_stream.finish()) {
+      if (e.type != EventType::end) {
+        std::cout << event_json(e).dump() << '\n';
+        continue;
+      }
+      std::cout << nlohmann::json{{"type", "end"},
+                                  {"take", loaded.name},
+                                  {"frames", segmenter_stream.frames()},
+                                  {"fps", kCmuFps},
+                                  {"segments", segments_json(segmenter_stream.segments())},
+                                  {"params", to_json(stream)}}
+                       .dump()
+                << '\n';
+    }
+  }
+};
+
 }  // namespace
 
 void register_commands(CLI::App& app) {
   // CLI11 keeps pointers to the commands' fields: they live as long as the process.
   static SegmentCommand segment;
   static EvalCommand eval;
+  static StreamCommand stream;
   segment.add_to(app);
   eval.add_to(app);
+  stream.add_to(app);
 }
 
 }  // namespace mocapseg::cli

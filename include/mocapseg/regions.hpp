@@ -39,6 +39,9 @@ struct Regions {
                                     const std::vector<Candidate>& distance, int frames,
                                     const RegionParams& params);
 
+/// The pending region of one change seen by both feature sets (see build_regions).
+[[nodiscard]] PendingRegion paired_region(const Candidate& angle, const Candidate& distance);
+
 /// Regions of a detector that fuses both feature sets into one candidate list: each candidate's
 /// window is its pending region (seen by both sets).
 [[nodiscard]] Regions build_fused_regions(const std::vector<Candidate>& candidates, int frames);

@@ -1,0 +1,124 @@
+// The streaming segmenter: frames arrive one at a time; push() returns the boundary events each
+// frame causes. Online counterparts of the offline steps, each with a fixed delay:
+//   features (0) -> sliding-window PPCA projection (0) -> Gaussian smoothing (3 sigma frames)
+//   -> normalisation to [0, 180] over the PPCA window (0) -> extrema (1 frame, more with
+//   hysteresis) -> run test and cut merge (RunWalker, CutMerger: shared with offline)
+//   -> pairing of the two feature sets into pending regions -> provisional event;
+//   refinement (refine_one and the GMM code, shared with offline) once both confidence regions
+//   around a pending region are stable -> refined or retracted event.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mocapseg/acclaim.hpp"
+#include "mocapseg/ccf.hpp"
+#include "mocapseg/features.hpp"
+#include "mocapseg/kinematics.hpp"
+#include "mocapseg/online_filters.hpp"
+#include "mocapseg/ring_buffer.hpp"
+#include "mocapseg/segmenter.hpp"
+#include "mocapseg/sliding_moments.hpp"
+
+namespace mocapseg {
+
+struct StreamParams {
+  SegmenterParams segmenter;  ///< the offline parameters the online steps share
+  int ppca_window = 600;      ///< W: frames of the sliding PPCA and of the normalisation (5 s)
+  int resolve_every = 30;     ///< eigenvectors re-solved every this many frames (0.25 s)
+  int history = 1 << 14;      ///< frames of features kept for refinement (136 s at 120 fps)
+  int stable_frames = 240;    ///< S: no new boundary for this long before refining (2 s)
+  int min_side = 180;         ///< L: frames each confidence region needs before refining
+};
+
+[[nodiscard]] nlohmann::json to_json(const StreamParams& params);
+
+enum class EventType { provisional, refined, retracted, end };
+[[nodiscard]] std::string to_string(EventType type);
+
+struct BoundaryEvent {
+  EventType type = EventType::provisional;
+  int id = 0;          ///< stable per boundary; never reused
+  int frame = 0;       ///< the boundary: first frame of the new segment
+  int emitted_at = 0;  ///< the frame being pushed when the event came out
+  Interval pending;    ///< the pending region the boundary lies in
+  double captured_at = 0;  ///< capture timestamp of the frame that caused the event, seconds
+};
+
+/// One frame from any source: the skeleton's channel values, its number and capture time.
+struct Frame {
+  const double* channels = nullptr;  ///< Skeleton::channels values, AMC order
+  int number = 0;
+  double timestamp = 0;  ///< seconds on the source's clock
+};
+
+class StreamingSegmenter {
+ public:
+  StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params);
+
+  /// Consumes one frame; returns the events it caused (valid until the next call).
+  const std::vector<BoundaryEvent>& push(const Frame& frame);
+  /// Ends the stream: flushes the delayed steps and decides every boundary still pending.
+  const std::vector<BoundaryEvent>& finish();
+
+  /// The segmentation of the refined boundaries so far (after finish(): the whole take).
+  [[nodiscard]] std::vector<Interval> segments() const;
+  [[nodiscard]] int frames() const { return frames_; }
+  [[nodiscard]] const StreamParams& params() const { return params_; }
+
+ private:
+  /// One feature set's chain, PPCA to merged cuts.
+  class FeatureChannel {
+   public:
+    explicit FeatureChannel(const StreamParams& params);
+    /// Feeds frame t's features; returns a new or updated candidate, if any.
+    std::optional<Candidate> push(const FeatureRow& row);
+    std::optional<Candidate> finish();
+
+   private:
+    std::optional<Candidate> push_smoothed(double value);
+    std::optional<Candidate> push_cut(std::optional<Candidate> cut);
+
+    const StreamParams& params_;
+    SlidingMoments<kFeatureDims> moments_;
+    std::optional<PpcaModel> model_;
+    int frames_ = 0;
+    OnlineGaussianSmoother smoother_;
+    RingBuffer<double> recent_smoothed_;  // for the normalisation over the window
+    OnlineExtrema maxima_, minima_;
+    RunWalker maxima_walker_, minima_walker_;
+    CutMerger merger_;
+  };
+
+  struct Change {
+    int id = 0;
+    PendingRegion pending;
+    std::optional<Candidate> angle, distance;
+    int last_update = 0;  ///< frame at which a candidate last joined this change
+    bool refined = false;
+    int frame = 0;        ///< refined boundary
+  };
+
+  void add_candidate(const Candidate& candidate, bool from_angle);
+  void refine_ready(bool at_end);
+  void refine(Change& change, int right_end);
+  [[nodiscard]] int confidence_start_before(std::size_t index) const;
+  [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;
+  void emit(EventType type, const Change& change, int frame);
+
+  StreamParams params_;
+  Kinematics kinematics_;
+  FeatureExtractor extractor_;
+  JointPositions positions_;
+  FeatureRow angles_row_, distances_row_;
+  RingBuffer<FeatureRow> angle_history_, distance_history_;
+  FeatureChannel angle_channel_, distance_channel_;
+  std::vector<Change> changes_;  // in frame order; refined ones stay for segments()
+  std::vector<BoundaryEvent> events_;
+  int frames_ = 0;
+  int next_id_ = 0;
+  double timestamp_ = 0;
+};
+
+}  // namespace mocapseg

@@ -1,0 +1,275 @@
+#include "mocapseg/streaming.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "mocapseg/refine.hpp"
+#include "mocapseg/verify.hpp"
+
+namespace mocapseg {
+
+nlohmann::json to_json(const StreamParams& p) {
+  nlohmann::json json = to_json(p.segmenter);
+  json["ppca_window"] = p.ppca_window;
+  json["resolve_every"] = p.resolve_every;
+  json["history"] = p.history;
+  json["stable_frames"] = p.stable_frames;
+  json["min_side"] = p.min_side;
+  return json;
+}
+
+std::string to_string(EventType type) {
+  switch (type) {
+    case EventType::provisional: return "provisional";
+    case EventType::refined: return "refined";
+    case EventType::retracted: return "retracted";
+    case EventType::end: return "end";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// One feature set: sliding PPCA -> eq. (11) -> smoothing -> normalisation -> extrema -> cuts.
+
+StreamingSegmenter::FeatureChannel::FeatureChannel(const StreamParams& params)
+    : params_(params),
+      moments_(static_cast<std::size_t>(params.ppca_window)),
+      smoother_(params.segmenter.ccf.sigma),
+      recent_smoothed_(static_cast<std::size_t>(params.ppca_window)),
+      maxima_(OnlineExtrema::maxima(params.segmenter.coarse.hysteresis)),
+      minima_(OnlineExtrema::minima(params.segmenter.coarse.hysteresis)),
+      maxima_walker_(params.segmenter.coarse),
+      minima_walker_(params.segmenter.coarse) {}
+
+std::optional<Candidate> StreamingSegmenter::FeatureChannel::push(const FeatureRow& row) {
+  moments_.push(row.transpose());
+  ++frames_;
+  // Re-solve on a cadence; the first model as soon as the window can hold a covariance of rank 12.
+  const bool due = model_ ? frames_ % params_.resolve_every == 0
+                          : moments_.count() >= 2 * static_cast<std::size_t>(kFeatureDims);
+  if (due) {
+    const PpcaModel* previous = model_ ? &*model_ : nullptr;
+    model_ = fit_ppca(moments_.mean(), moments_.covariance(), params_.segmenter.ccf.ppca, previous);
+  }
+  const double z = model_ ? model_->project(row) : 0.0;
+  const std::optional<double> smoothed = smoother_.push(z);
+  return smoothed ? push_smoothed(*smoothed) : std::nullopt;
+}
+
+std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_smoothed(double value) {
+  // Eq. (14) over the window: the most recent W smoothed values set the [0, 180] range.
+  recent_smoothed_.push_back(value);
+  double low = value, high = value;
+  for (std::size_t i = 0; i < recent_smoothed_.size(); ++i) {
+    low = std::min(low, recent_smoothed_[i]);
+    high = std::max(high, recent_smoothed_[i]);
+  }
+  const double normalised = high > low ? 180.0 * (value - low) / (high - low) : 0.0;
+  std::optional<Candidate> result;
+  if (const auto e = maxima_.push(normalised)) result = push_cut(maxima_walker_.push(e->extremum));
+  if (const auto e = minima_.push(normalised)) {
+    if (auto cut = push_cut(minima_walker_.push(e->extremum))) result = cut;
+  }
+  return result;
+}
+
+std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_cut(std::optional<Candidate> cut) {
+  if (!cut) return std::nullopt;
+  merger_.push(*cut);
+  return merger_.candidates().back();
+}
+
+std::optional<Candidate> StreamingSegmenter::FeatureChannel::finish() {
+  std::optional<Candidate> last;
+  smoother_.finish([&](double value) {
+    if (auto c = push_smoothed(value)) last = c;
+  });
+  maxima_.finish();
+  minima_.finish();
+  return last;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params)
+    : params_(params),
+      kinematics_(skeleton),
+      extractor_(skeleton),
+      positions_(3, kinematics_.joints()),
+      angle_history_(static_cast<std::size_t>(params.history)),
+      distance_history_(static_cast<std::size_t>(params.history)),
+      angle_channel_(params_),
+      distance_channel_(params_) {
+  events_.reserve(16);
+  changes_.reserve(256);
+}
+
+const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
+  events_.clear();
+  timestamp_ = frame.timestamp;
+  kinematics_.pose(frame.channels, positions_);
+  extractor_.compute(positions_, angles_row_, distances_row_);
+  angle_history_.push_back(angles_row_);
+  distance_history_.push_back(distances_row_);
+  ++frames_;
+  if (const auto c = angle_channel_.push(angles_row_)) add_candidate(*c, true);
+  if (const auto c = distance_channel_.push(distances_row_)) add_candidate(*c, false);
+  refine_ready(false);
+  return events_;
+}
+
+const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
+  events_.clear();
+  if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
+  if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
+  refine_ready(true);
+  BoundaryEvent end;
+  end.type = EventType::end;
+  end.emitted_at = frames_ - 1;
+  end.captured_at = timestamp_;
+  events_.push_back(end);
+  return events_;
+}
+
+void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_angle) {
+  const int min_segment = params_.segmenter.coarse.min_segment;
+  const int pair_gap = params_.segmenter.regions.pair_gap;
+  const auto slot = [&](Change& c) -> std::optional<Candidate>& {
+    return from_angle ? c.angle : c.distance;
+  };
+  // The channel may have merged this cut into its previous candidate: that candidate's change
+  // then moves (CutMerger keeps one candidate per change of behaviour).
+  Change* target = nullptr;
+  for (Change& c : changes_) {
+    if (c.refined) continue;
+    const auto& own = slot(c);
+    if (own && own->window.start <= candidate.window.end && candidate.window.start <= own->window.end) {
+      target = &c;
+      break;
+    }
+  }
+  if (target == nullptr) {
+    for (Change& c : changes_)
+      if (!c.refined && !slot(c) && std::abs(c.pending.provisional - candidate.frame) <= pair_gap)
+        target = &c;
+  }
+  bool created = false;
+  if (target == nullptr) {
+    // Online counterpart of the minimum segment: a cut this close to a known change is that change.
+    for (const Change& c : changes_) {
+      const int at = c.refined ? c.frame : c.pending.provisional;
+      if (std::abs(at - candidate.frame) < min_segment) return;
+    }
+    Change change;
+    change.id = next_id_++;
+    changes_.push_back(change);
+    target = &changes_.back();
+    created = true;
+  }
+  slot(*target) = candidate;
+  target->last_update = frames_ - 1;
+  if (target->angle && target->distance) {
+    target->pending = paired_region(*target->angle, *target->distance);
+  } else {
+    const Candidate& only = target->angle ? *target->angle : *target->distance;
+    target->pending = {only.window, only.frame, target->angle.has_value(), target->distance.has_value()};
+  }
+  target->pending.frames.end = std::min(target->pending.frames.end, frames_ - 1);
+  std::sort(changes_.begin(), changes_.end(), [](const Change& a, const Change& b) {
+    return (a.refined ? a.frame : a.pending.provisional) < (b.refined ? b.frame : b.pending.provisional);
+  });
+  if (created) {
+    for (const Change& c : changes_)
+      if (c.id == next_id_ - 1) emit(EventType::provisional, c, c.pending.provisional);
+  }
+}
+
+int StreamingSegmenter::confidence_start_before(std::size_t index) const {
+  if (index == 0) return 0;
+  const Change& previous = changes_[index - 1];
+  return previous.refined ? previous.frame : previous.pending.frames.end + 1;
+}
+
+void StreamingSegmenter::refine_ready(bool at_end) {
+  const int now = frames_ - 1;
+  for (std::size_t k = 0; k < changes_.size(); ++k) {
+    Change& change = changes_[k];
+    if (change.refined) continue;
+    const int left_length = change.pending.frames.start - confidence_start_before(k);
+    const int right_end = k + 1 < changes_.size() ? changes_[k + 1].pending.frames.start - 1 : now;
+    const int right_length = right_end - change.pending.frames.end;
+    const bool stable = now - change.last_update >= params_.stable_frames &&
+                        left_length >= params_.min_side && right_length >= params_.min_side;
+    if (!stable && !at_end) continue;
+    refine(change, right_end);
+    if (!change.refined) {  // retracted: its neighbours become one confidence region
+      changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
+      --k;
+    }
+  }
+}
+
+TakeFeatures StreamingSegmenter::history_rows(const Interval& rows) const {
+  TakeFeatures features;
+  features.angles.resize(rows.length(), kFeatureDims);
+  features.distances.resize(rows.length(), kFeatureDims);
+  for (int t = rows.start; t <= rows.end; ++t) {
+    features.angles.row(t - rows.start) = angle_history_.at_absolute(static_cast<std::size_t>(t));
+    features.distances.row(t - rows.start) =
+        distance_history_.at_absolute(static_cast<std::size_t>(t));
+  }
+  return features;
+}
+
+void StreamingSegmenter::refine(Change& change, int right_end) {
+  const auto index = static_cast<std::size_t>(&change - changes_.data());
+  const int oldest = static_cast<int>(angle_history_.first_absolute());
+  const Interval span{std::max({confidence_start_before(index), oldest, 0}), right_end};
+  const Interval pending = change.pending.frames;
+  if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {
+    change.refined = true;  // too little on one side to model it: the provisional frame stands
+    change.frame = change.pending.provisional;
+    emit(EventType::refined, change, change.frame);
+    return;
+  }
+  // The offline code on this neighbourhood: two confidence regions around one pending region.
+  const TakeFeatures local = history_rows(span);
+  Regions regions;
+  regions.confidence = {{0, pending.start - span.start - 1},
+                        {pending.end - span.start + 1, span.end - span.start}};
+  PendingRegion local_pending = change.pending;
+  local_pending.frames = {pending.start - span.start, pending.end - span.start};
+  local_pending.provisional -= span.start;
+  regions.pending = {local_pending};
+  const std::vector<int> refined =
+      refine_boundaries(local, regions, params_.segmenter.refine);
+  const std::vector<int> verified = merge_similar_segments(
+      local, refined, params_.segmenter.verify, params_.segmenter.refine.gmm);
+  if (verified.empty()) {
+    emit(EventType::retracted, change, change.pending.provisional);
+    return;
+  }
+  change.refined = true;
+  change.frame = verified.front() + span.start;
+  emit(EventType::refined, change, change.frame);
+}
+
+void StreamingSegmenter::emit(EventType type, const Change& change, int frame) {
+  BoundaryEvent event;
+  event.type = type;
+  event.id = change.id;
+  event.frame = frame;
+  event.emitted_at = frames_ - 1;
+  event.pending = change.pending.frames;
+  event.captured_at = timestamp_;
+  events_.push_back(event);
+}
+
+std::vector<Interval> StreamingSegmenter::segments() const {
+  std::vector<int> boundaries;
+  for (const Change& c : changes_)
+    if (c.refined) boundaries.push_back(c.frame);
+  return segments_from_boundaries(boundaries, frames_);
+}
+
+}  // namespace mocapseg
