@@ -24,6 +24,11 @@ find_package(CLI11 2.1 REQUIRED)
 
 function(mocapseg_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wconversion -Wshadow)
+  # GCC 12 reports -Wrestrict on std::string's operator+ inlined at -O2/-O3 (GCC bug 105329): a
+  # false positive inside libstdc++ that -Werror would turn into a broken build.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(MOCAPSEG_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
