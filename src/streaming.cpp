@@ -123,6 +123,7 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
   if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
   refine_ready(true);
+  reverify_all();
   BoundaryEvent end;
   end.type = EventType::end;
   end.emitted_at = frames_ - 1;
@@ -206,6 +207,27 @@ void StreamingSegmenter::refine_ready(bool at_end) {
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
     }
+  }
+}
+
+void StreamingSegmenter::reverify_all() {
+  // With the take complete, every segment is whole: the offline verification over the frames
+  // still held decides which refined boundaries survive (the others are retracted).
+  const int oldest = static_cast<int>(angle_history_.first_absolute());
+  std::vector<int> held;
+  for (const Change& c : changes_)
+    if (c.refined && c.frame > oldest) held.push_back(c.frame - oldest);
+  if (held.empty()) return;
+  const std::vector<int> kept = merge_similar_segments(history_rows({oldest, frames_ - 1}), held,
+                                                       params_.segmenter.verify,
+                                                       params_.segmenter.refine.gmm);
+  for (std::size_t k = 0; k < changes_.size(); ++k) {
+    Change& c = changes_[k];
+    if (!c.refined || c.frame <= oldest) continue;
+    if (std::find(kept.begin(), kept.end(), c.frame - oldest) != kept.end()) continue;
+    emit(EventType::retracted, c, c.frame);
+    changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
+    --k;
   }
 }
 

@@ -103,6 +103,7 @@ class StreamingSegmenter {
   void add_candidate(const Candidate& candidate, bool from_angle);
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
+  void reverify_all();
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
   [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;
   void emit(EventType type, const Change& change, int frame);
