@@ -41,6 +41,7 @@ add_library(mocapseg::core ALIAS mocapseg_core)
 target_include_directories(mocapseg_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocapseg_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 mocapseg_warnings(mocapseg_core)
+add_subdirectory(sinks)
 
 file(GLOB mocapseg_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/mocapseg/*.cpp)
 add_executable(mocapseg ${mocapseg_cli_sources})

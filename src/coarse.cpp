@@ -104,6 +104,10 @@ bool CutMerger::push(const Candidate& cut) {
   return false;
 }
 
+void CutMerger::keep_only_last() {
+  if (candidates_.size() > 1) candidates_.erase(candidates_.begin(), candidates_.end() - 1);
+}
+
 std::vector<Candidate> cut_extrema(const std::vector<Extremum>& extrema,
                                    const CoarseParams& params) {
   std::vector<Candidate> cuts;

@@ -15,6 +15,7 @@ nlohmann::json to_json(const StreamParams& p) {
   json["history"] = p.history;
   json["stable_frames"] = p.stable_frames;
   json["min_side"] = p.min_side;
+  json["context"] = p.context;
   return json;
 }
 
@@ -76,6 +77,7 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_smoothed(doubl
 std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_cut(std::optional<Candidate> cut) {
   if (!cut) return std::nullopt;
   merger_.push(*cut);
+  merger_.keep_only_last();
   return merger_.candidates().back();
 }
 
@@ -246,8 +248,10 @@ TakeFeatures StreamingSegmenter::history_rows(const Interval& rows) const {
 void StreamingSegmenter::refine(Change& change, int right_end) {
   const auto index = static_cast<std::size_t>(&change - changes_.data());
   const int oldest = static_cast<int>(angle_history_.first_absolute());
-  const Interval span{std::max({confidence_start_before(index), oldest, 0}), right_end};
   const Interval pending = change.pending.frames;
+  // Bounded neighbourhood: the GMM fits cost what `context` frames cost, however long a segment.
+  const Interval span{std::max({confidence_start_before(index), oldest, pending.start - params_.context}),
+                      std::min(right_end, pending.end + params_.context)};
   if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {
     change.refined = true;  // too little on one side to model it: the provisional frame stands
     change.frame = change.pending.provisional;

@@ -290,6 +290,9 @@ struct StreamCommand {
         ->check(CLI::NonNegativeNumber)->capture_default_str();
     c->add_option("--min-side", stream.min_side, "L: frames each side needs before refining")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
+    c->add_option("--context", stream.context,
+                  "frames of each side that refinement and verification model")
+        ->check(CLI::PositiveNumber)->capture_default_str();
     c->callback([this] { run(); });
   }
 

@@ -79,6 +79,9 @@ class CutMerger {
   bool push(const Candidate& cut);
   [[nodiscard]] const std::vector<Candidate>& candidates() const { return candidates_; }
   [[nodiscard]] std::vector<Candidate>& candidates() { return candidates_; }
+  /// Streaming keeps only the newest candidate (the only one a cut can still merge into), so
+  /// the list stays within its first allocation.
+  void keep_only_last();
 
  private:
   std::vector<Candidate> candidates_;

@@ -30,6 +30,9 @@ struct StreamParams {
   int history = 1 << 14;      ///< frames of features kept for refinement (136 s at 120 fps)
   int stable_frames = 240;    ///< S: no new boundary for this long before refining (2 s)
   int min_side = 180;         ///< L: frames each confidence region needs before refining
+  /// Frames of each confidence region (nearest the pending region) that refinement and
+  /// verification model: bounds the time one refinement takes on the segmenter thread (3 s).
+  int context = 360;
 };
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);

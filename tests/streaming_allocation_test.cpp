@@ -1,0 +1,50 @@
+// Steady-state streaming allocates nothing per frame: counted with a replaced global operator
+// new. Frames that emit events may allocate (refinement fits GMMs); all others must not.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "data_paths.hpp"
+#include "mocapseg/streaming.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace mocapseg {
+namespace {
+
+TEST(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const long counted = g_allocations.load();
+  delete new int(1);  // the counter sees allocations at all
+  ASSERT_EQ(g_allocations.load(), counted + 1);
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/14.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/14_14.amc"), skeleton);
+  StreamingSegmenter segmenter(skeleton, StreamParams{});
+  const int warm_up = 1200;
+  long quiet_frames = 0, allocations_in_quiet_frames = 0;
+  for (int t = 0; t < motion.frames(); ++t) {
+    const long before = g_allocations.load();
+    const bool eventful = !segmenter.push({motion.channels.row(t).data(), t, t / kCmuFps}).empty();
+    const long allocated = g_allocations.load() - before;
+    if (t < warm_up || eventful) continue;
+    ++quiet_frames;
+    allocations_in_quiet_frames += allocated;
+  }
+  EXPECT_GT(quiet_frames, 3000);
+  EXPECT_EQ(allocations_in_quiet_frames, 0);
+}
+
+}  // namespace
+}  // namespace mocapseg
