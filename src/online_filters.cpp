@@ -101,4 +101,14 @@ void OnlineExtrema::finish() noexcept {
   pending_.reset();
 }
 
+SlidingRange::SlidingRange(std::size_t window)
+    : window_(window == 0 ? 1 : window), low_(window_), high_(window_) {}
+
+void SlidingRange::push(double value) noexcept {
+  const std::size_t oldest = frames_ + 1 > window_ ? frames_ + 1 - window_ : 0;
+  low_.push({frames_, value}, oldest, [](double a, double b) { return a <= b; });
+  high_.push({frames_, value}, oldest, [](double a, double b) { return a >= b; });
+  ++frames_;
+}
+
 }  // namespace mocapseg

@@ -12,6 +12,7 @@ nlohmann::json to_json(const StreamParams& p) {
   nlohmann::json json = to_json(p.segmenter);
   json["ppca_window"] = p.ppca_window;
   json["resolve_every"] = p.resolve_every;
+  json["normalise_window"] = p.normalise_window;
   json["history"] = p.history;
   json["stable_frames"] = p.stable_frames;
   json["min_side"] = p.min_side;
@@ -36,7 +37,7 @@ StreamingSegmenter::FeatureChannel::FeatureChannel(const StreamParams& params)
     : params_(params),
       moments_(static_cast<std::size_t>(params.ppca_window)),
       smoother_(params.segmenter.ccf.sigma),
-      recent_smoothed_(static_cast<std::size_t>(params.ppca_window)),
+      range_(static_cast<std::size_t>(params.normalise_window)),
       maxima_(OnlineExtrema::maxima(params.segmenter.coarse.hysteresis)),
       minima_(OnlineExtrema::minima(params.segmenter.coarse.hysteresis)),
       maxima_walker_(params.segmenter.coarse),
@@ -58,13 +59,9 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::push(const FeatureR
 }
 
 std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_smoothed(double value) {
-  // Eq. (14) over the window: the most recent W smoothed values set the [0, 180] range.
-  recent_smoothed_.push_back(value);
-  double low = value, high = value;
-  for (std::size_t i = 0; i < recent_smoothed_.size(); ++i) {
-    low = std::min(low, recent_smoothed_[i]);
-    high = std::max(high, recent_smoothed_[i]);
-  }
+  // Eq. (14) over the normalisation window: its smoothed values set the [0, 180] range.
+  range_.push(value);
+  const double low = range_.low(), high = range_.high();
   const double normalised = high > low ? 180.0 * (value - low) / (high - low) : 0.0;
   std::optional<Candidate> result;
   if (const auto e = maxima_.push(normalised)) result = push_cut(maxima_walker_.push(e->extremum));
@@ -124,6 +121,7 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   events_.clear();
   if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
   if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
+  retract_near_end();
   refine_ready(true);
   reverify_all();
   BoundaryEvent end;
@@ -158,7 +156,9 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
   }
   bool created = false;
   if (target == nullptr) {
-    // Online counterpart of the minimum segment: a cut this close to a known change is that change.
+    // Online counterpart of the minimum segment: a cut this close to a known change, or to the
+    // take's start, would leave a segment too short to keep (offline merges it away).
+    if (candidate.frame < min_segment) return;
     for (const Change& c : changes_) {
       const int at = c.refined ? c.frame : c.pending.provisional;
       if (std::abs(at - candidate.frame) < min_segment) return;
@@ -201,14 +201,27 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     const int left_length = change.pending.frames.start - confidence_start_before(k);
     const int right_end = k + 1 < changes_.size() ? changes_[k + 1].pending.frames.start - 1 : now;
     const int right_length = right_end - change.pending.frames.end;
-    const bool stable = now - change.last_update >= params_.stable_frames &&
-                        left_length >= params_.min_side && right_length >= params_.min_side;
+    // The take's first frame bounds the first region: it cannot grow, so it need not.
+    const bool left_ready = left_length >= params_.min_side || confidence_start_before(k) == 0;
+    const bool stable = now - change.last_update >= params_.stable_frames && left_ready &&
+                        right_length >= params_.min_side;
     if (!stable && !at_end) continue;
     refine(change, right_end);
     if (!change.refined) {  // retracted: its neighbours become one confidence region
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
     }
+  }
+}
+
+void StreamingSegmenter::retract_near_end() {
+  // A last segment shorter than min_segment merges into the one before it, as offline.
+  const int last_start = frames_ - params_.segmenter.coarse.min_segment;
+  for (std::size_t k = changes_.size(); k-- > 0;) {
+    const Change& c = changes_[k];
+    if ((c.refined ? c.frame : c.pending.provisional) <= last_start) break;
+    emit(EventType::retracted, c, c.refined ? c.frame : c.pending.provisional);
+    changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
   }
 }
 

@@ -281,6 +281,9 @@ struct StreamCommand {
     segmenter.add_to(*c);
     c->add_option("--ppca-window", stream.ppca_window, "sliding PPCA window, frames")
         ->check(CLI::Range(24, 1 << 20))->capture_default_str();
+    c->add_option("--normalise-window", stream.normalise_window,
+                  "frames whose CCF range sets the [0, 180] normalisation")
+        ->check(CLI::PositiveNumber)->capture_default_str();
     c->add_option("--resolve-every", stream.resolve_every, "eigenvector re-solve cadence, frames")
         ->check(CLI::PositiveNumber)->capture_default_str();
     c->add_option("--history", stream.history, "frames of features kept for refinement")

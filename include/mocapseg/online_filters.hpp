@@ -59,6 +59,51 @@ class OnlineGaussianSmoother {
   std::size_t frames_ = 0;
 };
 
+/// Minimum and maximum of the last `window` samples in O(1) amortised per sample: two monotonic
+/// queues in fixed-capacity storage (allocated once), for eq. (14)'s range over a window.
+class SlidingRange {
+ public:
+  explicit SlidingRange(std::size_t window);
+  void push(double value) noexcept;
+  [[nodiscard]] double low() const noexcept { return low_.front().value; }
+  [[nodiscard]] double high() const noexcept { return high_.front().value; }
+
+ private:
+  struct Entry {
+    std::size_t frame;
+    double value;
+  };
+  /// A deque over a ring of `window` entries; values in it are monotonic, so a new sample pops
+  /// the entries it dominates from the back and expired ones leave from the front.
+  class MonotonicQueue {
+   public:
+    explicit MonotonicQueue(std::size_t capacity) : entries_(capacity) {}
+    template <class Dominates>
+    void push(Entry entry, std::size_t oldest_frame, Dominates dominates) noexcept {
+      while (size_ > 0 && dominates(entry.value, back().value)) --size_;
+      while (size_ > 0 && front().frame < oldest_frame) pop_front();
+      entries_[(head_ + size_) % entries_.size()] = entry;
+      ++size_;
+    }
+    [[nodiscard]] const Entry& front() const noexcept { return entries_[head_]; }
+
+   private:
+    [[nodiscard]] const Entry& back() const noexcept {
+      return entries_[(head_ + size_ - 1) % entries_.size()];
+    }
+    void pop_front() noexcept {
+      head_ = (head_ + 1) % entries_.size();
+      --size_;
+    }
+    std::vector<Entry> entries_;
+    std::size_t head_ = 0, size_ = 0;
+  };
+
+  std::size_t window_;
+  std::size_t frames_ = 0;
+  MonotonicQueue low_, high_;
+};
+
 /// An extremum with the frame whose sample confirmed it.
 struct ConfirmedExtremum {
   Extremum extremum;

@@ -25,7 +25,11 @@ namespace mocapseg {
 
 struct StreamParams {
   SegmenterParams segmenter;  ///< the offline parameters the online steps share
-  int ppca_window = 600;      ///< W: frames of the sliding PPCA and of the normalisation (5 s)
+  int ppca_window = 600;      ///< W: frames of the sliding PPCA (5 s)
+  /// Frames whose smoothed CCF sets eq. (14)'s [0, 180] range (40 s): offline the whole take sets
+  /// it, so tval means "large against every behaviour seen"; a window of a few seconds would make
+  /// the small level changes inside one behaviour look large (measured in README).
+  int normalise_window = 4800;
   int resolve_every = 30;     ///< eigenvectors re-solved every this many frames (0.25 s)
   int history = 1 << 14;      ///< frames of features kept for refinement (136 s at 120 fps)
   int stable_frames = 240;    ///< S: no new boundary for this long before refining (2 s)
@@ -88,7 +92,7 @@ class StreamingSegmenter {
     std::optional<PpcaModel> model_;
     int frames_ = 0;
     OnlineGaussianSmoother smoother_;
-    RingBuffer<double> recent_smoothed_;  // for the normalisation over the window
+    SlidingRange range_;  // eq. (14)'s min and max over the normalisation window
     OnlineExtrema maxima_, minima_;
     RunWalker maxima_walker_, minima_walker_;
     CutMerger merger_;
@@ -107,6 +111,7 @@ class StreamingSegmenter {
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
   void reverify_all();
+  void retract_near_end();
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
   [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;
   void emit(EventType type, const Change& change, int frame);
