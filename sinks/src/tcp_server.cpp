@@ -59,16 +59,18 @@ std::string peer_name(const tcp::socket& socket) {
 
 }  // namespace
 
-class Session;
+class TcpSession;
 
-struct TcpEventServer::Impl {
-  Impl(std::shared_ptr<EventLogSink> log_sink, Options opts)
+namespace detail {
+struct TcpServerImpl {
+  using Options = TcpServerOptions;
+  TcpServerImpl(std::shared_ptr<EventLogSink> log_sink, Options opts)
       : options(opts), log(std::move(log_sink)), guard(asio::make_work_guard(io)), acceptor(io),
         accept_retry(io) {}
 
   void accept();
   void on_event(const EventPtr& event);
-  void session_closed(const std::shared_ptr<Session>& session, const std::string& peer,
+  void session_closed(const std::shared_ptr<TcpSession>& session, const std::string& peer,
                       const char* reason, std::size_t queued);
 
   const Options options;
@@ -83,17 +85,18 @@ struct TcpEventServer::Impl {
   std::atomic<std::size_t> client_count{0};
 
   // io thread only
-  std::set<std::shared_ptr<Session>> sessions;
+  std::set<std::shared_ptr<TcpSession>> sessions;
   std::deque<EventPtr> history;
 
   mutable std::mutex disconnects_mutex;
   std::vector<TcpDisconnect> disconnects;
 };
+}  // namespace detail
 
 /// One client. Lives on the io thread only; handlers keep it alive through shared_from_this.
-class Session : public std::enable_shared_from_this<Session> {
+class TcpSession : public std::enable_shared_from_this<TcpSession> {
  public:
-  Session(TcpEventServer::Impl& server, tcp::socket socket)
+  TcpSession(detail::TcpServerImpl& server, tcp::socket socket)
       : server_(server),
         socket_(std::move(socket)),
         peer_(peer_name(socket_)),
@@ -241,7 +244,7 @@ class Session : public std::enable_shared_from_this<Session> {
                       });
   }
 
-  TcpEventServer::Impl& server_;
+  detail::TcpServerImpl& server_;
   tcp::socket socket_;
   const std::string peer_;
   asio::steady_timer grace_timer_, write_timer_;
@@ -257,7 +260,7 @@ class Session : public std::enable_shared_from_this<Session> {
   Mode mode_ = Mode::waiting;
 };
 
-void TcpEventServer::Impl::accept() {
+void detail::TcpServerImpl::accept() {
   acceptor.async_accept([this](const error_code& ec, tcp::socket socket) {
     if (stopped.load() || ec == asio::error::operation_aborted) return;
     if (ec) {
@@ -271,7 +274,7 @@ void TcpEventServer::Impl::accept() {
     }
     error_code ignored;
     socket.set_option(tcp::no_delay(true), ignored);  // an event is small and wanted now
-    auto session = std::make_shared<Session>(*this, std::move(socket));
+    auto session = std::make_shared<TcpSession>(*this, std::move(socket));
     sessions.insert(session);
     client_count = sessions.size();
     session->start();
@@ -279,7 +282,7 @@ void TcpEventServer::Impl::accept() {
   });
 }
 
-void TcpEventServer::Impl::on_event(const EventPtr& event) {
+void detail::TcpServerImpl::on_event(const EventPtr& event) {
   if (stopped.load()) return;
   if (options.history_lines > 0) {
     history.push_back(event);
@@ -287,12 +290,12 @@ void TcpEventServer::Impl::on_event(const EventPtr& event) {
   }
   // offer() may close (and erase) that session: advance before calling it.
   for (auto it = sessions.begin(); it != sessions.end();) {
-    const std::shared_ptr<Session> session = *it++;
+    const std::shared_ptr<TcpSession> session = *it++;
     session->offer(event);
   }
 }
 
-void TcpEventServer::Impl::session_closed(const std::shared_ptr<Session>& session,
+void detail::TcpServerImpl::session_closed(const std::shared_ptr<TcpSession>& session,
                                           const std::string& peer, const char* reason,
                                           std::size_t queued) {
   sessions.erase(session);
@@ -306,7 +309,7 @@ void TcpEventServer::Impl::session_closed(const std::shared_ptr<Session>& sessio
 
 TcpEventServer::TcpEventServer(const std::string& host, std::uint16_t port,
                                std::shared_ptr<EventLogSink> log_for_replay, Options options)
-    : impl_(std::make_unique<Impl>(std::move(log_for_replay), options)) {
+    : impl_(std::make_unique<detail::TcpServerImpl>(std::move(log_for_replay), options)) {
   tcp::resolver resolver(impl_->io);
   const tcp::endpoint endpoint = resolver.resolve(host, std::to_string(port)).begin()->endpoint();
   impl_->acceptor.open(endpoint.protocol());
@@ -315,7 +318,7 @@ TcpEventServer::TcpEventServer(const std::string& host, std::uint16_t port,
   impl_->acceptor.listen();
   impl_->port = impl_->acceptor.local_endpoint().port();
   impl_->accept();
-  Impl* impl = impl_.get();
+  detail::TcpServerImpl* impl = impl_.get();
   impl_->thread = std::thread([impl] {
     pthread_setname_np(pthread_self(), "mocapseg-tcp");
     for (;;) {
@@ -334,7 +337,7 @@ TcpEventServer::~TcpEventServer() { stop(); }
 void TcpEventServer::deliver(const EventPtr& event) noexcept {
   if (impl_->stopped.load()) return;
   try {
-    Impl* impl = impl_.get();
+    detail::TcpServerImpl* impl = impl_.get();
     asio::post(impl->io, [impl, event] { impl->on_event(event); });
   } catch (...) {  // bad_alloc: this server misses one event rather than the process dying
   }
@@ -342,7 +345,7 @@ void TcpEventServer::deliver(const EventPtr& event) noexcept {
 
 void TcpEventServer::stop() noexcept {
   if (!impl_->stopped.exchange(true)) {
-    Impl* impl = impl_.get();
+    detail::TcpServerImpl* impl = impl_.get();
     try {
       asio::post(impl->io, [impl] {
         error_code ignored;

@@ -23,6 +23,10 @@
 
 namespace mocapseg::sinks {
 
+namespace detail {
+struct TcpServerImpl;  // the io thread's state, in tcp_server.cpp
+}
+
 struct TcpServerOptions {
   std::size_t max_queue_lines = 1024;       ///< live lines queued per client before disconnecting
   std::chrono::milliseconds write_timeout{2000};
@@ -62,8 +66,7 @@ class TcpEventServer : public EventSink {
   [[nodiscard]] std::vector<TcpDisconnect> disconnects() const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;  // keeps Boost.Asio out of this header
+  std::unique_ptr<detail::TcpServerImpl> impl_;  // keeps Boost.Asio out of this header
 };
 
 }  // namespace mocapseg::sinks
