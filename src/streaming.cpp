@@ -17,6 +17,7 @@ nlohmann::json to_json(const StreamParams& p) {
   json["stable_frames"] = p.stable_frames;
   json["min_side"] = p.min_side;
   json["context"] = p.context;
+  json["stream_gmm_iterations"] = p.gmm_iterations;
   return json;
 }
 
@@ -280,10 +281,11 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   local_pending.frames = {pending.start - span.start, pending.end - span.start};
   local_pending.provisional -= span.start;
   regions.pending = {local_pending};
-  const std::vector<int> refined =
-      refine_boundaries(local, regions, params_.segmenter.refine);
-  const std::vector<int> verified = merge_similar_segments(
-      local, refined, params_.segmenter.verify, params_.segmenter.refine.gmm);
+  RefineParams refine = params_.segmenter.refine;
+  refine.gmm.max_iterations = params_.gmm_iterations;
+  const std::vector<int> refined = refine_boundaries(local, regions, refine);
+  const std::vector<int> verified =
+      merge_similar_segments(local, refined, params_.segmenter.verify, refine.gmm);
   if (verified.empty()) {
     emit(EventType::retracted, change, change.pending.provisional);
     return;

@@ -27,7 +27,8 @@ namespace {
 TEST(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const long counted = g_allocations.load();
-  delete new int(1);  // the counter sees allocations at all
+  int* volatile probe = new int(1);  // volatile: the allocation cannot be elided
+  delete probe;                      // the counter sees allocations at all
   ASSERT_EQ(g_allocations.load(), counted + 1);
   const Skeleton skeleton = read_asf(testing::data_path("cmu/14.asf"));
   const Motion motion = read_amc(testing::data_path("cmu/14_14.amc"), skeleton);

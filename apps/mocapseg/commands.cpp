@@ -279,23 +279,7 @@ struct StreamCommand {
                   "events on stdout");
     add_take_options(*c, take, true);
     segmenter.add_to(*c);
-    c->add_option("--ppca-window", stream.ppca_window, "sliding PPCA window, frames")
-        ->check(CLI::Range(24, 1 << 20))->capture_default_str();
-    c->add_option("--normalise-window", stream.normalise_window,
-                  "frames whose CCF range sets the [0, 180] normalisation")
-        ->check(CLI::PositiveNumber)->capture_default_str();
-    c->add_option("--resolve-every", stream.resolve_every, "eigenvector re-solve cadence, frames")
-        ->check(CLI::PositiveNumber)->capture_default_str();
-    c->add_option("--history", stream.history, "frames of features kept for refinement")
-        ->check(CLI::Range(256, 1 << 24))->capture_default_str();
-    c->add_option("--stable-frames", stream.stable_frames,
-                  "S: frames without a new boundary before refining")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
-    c->add_option("--min-side", stream.min_side, "L: frames each side needs before refining")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
-    c->add_option("--context", stream.context,
-                  "frames of each side that refinement and verification model")
-        ->check(CLI::PositiveNumber)->capture_default_str();
+    add_stream_options(*c, stream);
     c->callback([this] { run(); });
   }
 

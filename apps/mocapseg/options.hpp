@@ -5,6 +5,7 @@
 #include <string>
 
 #include "mocapseg/segmenter.hpp"
+#include "mocapseg/streaming.hpp"
 
 namespace mocapseg::cli {
 
@@ -29,6 +30,9 @@ class SegmenterOptions {
   std::string run_test_ = to_string(CoarseParams{}.test);
   std::string refine_ = to_string(RefineParams{}.mode);
 };
+
+/// Binds the streaming parameters (window, cadence, history, S, L, context).
+void add_stream_options(CLI::App& command, StreamParams& stream);
 
 /// Take name from an AMC path: "../x/13_30.amc" -> "13_30".
 [[nodiscard]] std::string take_name(const std::string& amc_path);

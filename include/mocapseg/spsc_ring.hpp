@@ -14,6 +14,7 @@
 // position in the word tells the consumer that a slot was overwritten, and it skips it.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -29,7 +30,8 @@ namespace mocapseg {
 
 /// What push() does when the ring is full.
 enum class OverflowPolicy {
-  drop_oldest,  ///< the oldest unread element is discarded: never stalls the producer (live)
+  drop_oldest,  ///< the oldest unread element is discarded (the new one instead, if the
+                ///< consumer is moving that very element out): never stalls the producer
   drop_newest,  ///< the new element is discarded
   block,        ///< the producer waits (yielding) until the consumer makes room (replay, files)
 };
@@ -120,9 +122,8 @@ class SpscRing {
       Slot& slot = slots_[head & mask_];
       std::size_t sequence = slot.sequence.load(std::memory_order_acquire);
       if (sequence == word(head, kFull) &&
-          slot.sequence.compare_exchange_strong(sequence, word(head, kBusy),
-                                                std::memory_order_acquire,
-                                                std::memory_order_acquire)) {
+          slot.sequence.compare_exchange_strong(
+              sequence, word(head, kBusy), std::memory_order_acquire, std::memory_order_acquire)) {
         T* source = element(head & mask_);
         try {
           out = std::move(*source);
@@ -136,9 +137,12 @@ class SpscRing {
         return true;
       }
       // A later position, or this one busy under the producer: the element was overwritten
-      // (counted as dropped by the producer), so the next position is the oldest.
+      // (counted as dropped by the producer). So was every position before tail - capacity (the
+      // producer has written the position a lap later into its slot): jump there rather than
+      // step, or a consumer lapped by a fast producer would spend itself skipping.
       if (position(sequence) > head || sequence == word(head, kBusy)) {
-        ++head;
+        consumer_.tail_cache = producer_.tail.load(std::memory_order_acquire);
+        head = std::max(head + 1, consumer_.tail_cache - capacity_);
         continue;
       }
       break;  // the producer is still writing this position
@@ -211,9 +215,7 @@ class SpscRing {
     return capacity;
   }
 
-  T* element(std::size_t slot) {
-    return std::launder(reinterpret_cast<T*>(slots_[slot].storage));
-  }
+  T* element(std::size_t slot) { return std::launder(reinterpret_cast<T*>(slots_[slot].storage)); }
 
   // Counters have one writer (the producer): a load and a store, no read-modify-write.
   static void count(std::atomic<std::uint64_t>& counter) {
@@ -242,9 +244,8 @@ class SpscRing {
     Slot& slot = slots_[tail & mask_];
     const std::size_t oldest = tail - capacity_;
     std::size_t sequence = word(oldest, kFull);
-    if (slot.sequence.compare_exchange_strong(sequence, word(oldest, kBusy),
-                                              std::memory_order_acq_rel,
-                                              std::memory_order_acquire)) {
+    if (slot.sequence.compare_exchange_strong(
+            sequence, word(oldest, kBusy), std::memory_order_acq_rel, std::memory_order_acquire)) {
       element(tail & mask_)->~T();
       count(producer_.dropped);
       try {

@@ -35,8 +35,12 @@ struct StreamParams {
   int stable_frames = 240;    ///< S: no new boundary for this long before refining (2 s)
   int min_side = 180;         ///< L: frames each confidence region needs before refining
   /// Frames of each confidence region (nearest the pending region) that refinement and
-  /// verification model: bounds the time one refinement takes on the segmenter thread (3 s).
-  int context = 360;
+  /// verification model (2 s).
+  int context = 240;
+  /// EM iterations of the refinement and verification GMMs (offline: 100). With `context`, it
+  /// bounds one refinement to a few milliseconds, so the frames queued behind it on a live
+  /// runtime stay within a frame period.
+  int gmm_iterations = 20;
 };
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);

@@ -19,7 +19,8 @@ std::string event_line(const BoundaryEvent& event, const std::string& take, doub
   j["take"] = take;
   j["captured_at"] = event.captured_at;
   j["emitted_wall"] = emitted_wall_s;
-  // The end event carries no boundary; its frame count is what a consumer wants (OSC /end sends it).
+  // The end event carries no boundary; its frame count is what a consumer wants (OSC /end sends
+  // it).
   if (event.type == EventType::end) j["frames"] = event.emitted_at + 1;
   // replace: a take name with invalid UTF-8 must not throw on the segmenter's thread.
   return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);

@@ -110,7 +110,8 @@ std::uint64_t EventFanout::dropped() const { return dropped_.load(); }
 void JsonLinesSink::deliver(const EventPtr& event) noexcept {
   try {
     out_ << event->line << '\n';
-  } catch (...) {  // a stream with exceptions enabled: a closed stdout must not kill the sink thread
+  } catch (
+      ...) {  // a stream with exceptions enabled: a closed stdout must not kill the sink thread
   }
 }
 

@@ -10,8 +10,8 @@
 #include <deque>
 #include <istream>
 #include <map>
-#include <optional>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -65,7 +65,10 @@ namespace detail {
 struct TcpServerImpl {
   using Options = TcpServerOptions;
   TcpServerImpl(std::shared_ptr<EventLogSink> log_sink, Options opts)
-      : options(opts), log(std::move(log_sink)), guard(asio::make_work_guard(io)), acceptor(io),
+      : options(opts),
+        log(std::move(log_sink)),
+        guard(asio::make_work_guard(io)),
+        acceptor(io),
         accept_retry(io) {}
 
   void accept();
@@ -296,8 +299,8 @@ void detail::TcpServerImpl::on_event(const EventPtr& event) {
 }
 
 void detail::TcpServerImpl::session_closed(const std::shared_ptr<TcpSession>& session,
-                                          const std::string& peer, const char* reason,
-                                          std::size_t queued) {
+                                           const std::string& peer, const char* reason,
+                                           std::size_t queued) {
   sessions.erase(session);
   client_count = sessions.size();
   if (reason == nullptr) return;

@@ -2,6 +2,8 @@
 // Each line goes out in one write(2) of line + '\n' on an O_APPEND fd, so a crash tears at most the
 // line being written; readers skip a torn last line, and reopening the log cuts it off, so every
 // line on disk parses again before new ones are appended after it.
+// One writer per file (one process, one sink): the repair and the cut-back on a failed write
+// assume nobody else appends.
 #pragma once
 
 #include <atomic>

@@ -28,7 +28,7 @@ struct TcpServerImpl;  // the io thread's state, in tcp_server.cpp
 }
 
 struct TcpServerOptions {
-  std::size_t max_queue_lines = 1024;       ///< live lines queued per client before disconnecting
+  std::size_t max_queue_lines = 1024;  ///< live lines queued per client before disconnecting
   std::chrono::milliseconds write_timeout{2000};
   std::chrono::milliseconds first_line_grace{200};  ///< wait for `since` before streaming live
   /// Recent events kept in memory: they fill the gap when the log's thread lags the server's, and

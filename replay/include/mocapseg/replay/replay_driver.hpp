@@ -1,0 +1,102 @@
+// Replays a recorded take as a live source: a thread of its own hands the take's frames to a
+// callback at the capture rate (or 0.25 to 16 times it, or as fast as possible), each stamped on
+// the steady clock when handed over, so the streaming chain runs and its latency is measured as
+// if a capture system were feeding it.
+//
+// Pacing uses absolute deadlines: frame k of a run is due at start + k * period / speed, so a
+// late frame (a slow callback, a late wake-up) does not push back the frames after it and the
+// replay does not drift. The handover time minus the deadline of every frame is kept for the
+// latency report.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mocapseg/acclaim.hpp"
+#include "mocapseg/streaming.hpp"
+
+namespace mocapseg::replay {
+
+struct ReplayOptions {
+  double speed = 1.0;  ///< times real time, 0.25 .. 16; 0 = as fast as possible, unpaced
+  bool loop = false;   ///< after `to`, start again at `from`, until stop()
+  int from = 0;        ///< first frame, 0-based
+  int to = -1;         ///< last frame, inclusive; -1 = the take's last frame
+  double fps = 0;      ///< the take's frame rate; 0 = 120 (CMU's; open_take reads a BVH's own)
+};
+
+struct ReplayStatus {
+  std::int64_t frames_sent = 0;  ///< frames whose callback has returned, over all passes
+  bool running = false;
+  std::string last_error;  ///< what() of the exception that ended the replay; empty if none
+};
+
+class ReplayDriver {
+ public:
+  using Callback = std::function<void(const Frame&)>;
+
+  /// Throws std::invalid_argument for options out of range (an empty range, speed outside
+  /// 0.25 .. 16 and not 0, fps not positive) or a motion whose rows do not match the skeleton.
+  ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options = {});
+  ~ReplayDriver();  ///< stop()s a running replay
+
+  ReplayDriver(const ReplayDriver&) = delete;
+  ReplayDriver& operator=(const ReplayDriver&) = delete;
+
+  /// Starts the replay thread ("mocapseg-replay"), which calls `callback` once per frame. A
+  /// Frame's channels point into motion() and stay valid while the driver lives. An exception
+  /// from the callback ends the replay and is reported by status(). Throws std::logic_error
+  /// when a replay is already running.
+  void start(Callback callback);
+  /// Asks the thread to stop (waking it from a pacing wait) and joins it. Called from the
+  /// callback it only asks: the thread ends after the callback returns.
+  void stop();
+  /// Joins the thread once the replay has ended by itself (the range played, or an exception);
+  /// in loop mode that is only after a stop() from another thread. No-op from the callback.
+  void wait();
+
+  [[nodiscard]] ReplayStatus status() const;
+  /// Handover time minus deadline, seconds: one entry per frame of the range played so far
+  /// (entry i is frame from + i; a later pass of a loop overwrites). Empty when unpaced
+  /// (speed 0). Throws std::logic_error while the replay runs: the thread is writing it.
+  [[nodiscard]] std::span<const double> pacing_errors() const;
+
+  [[nodiscard]] const Skeleton& skeleton() const { return skeleton_; }
+  [[nodiscard]] const Motion& motion() const { return motion_; }
+  [[nodiscard]] const ReplayOptions& options() const { return options_; }
+
+ private:
+  void run(const Callback& callback) noexcept;
+  void play(const Callback& callback);
+  void request_stop();
+
+  Skeleton skeleton_;
+  Motion motion_;
+  ReplayOptions options_;
+  std::vector<double> pacing_errors_;  // one per frame of the range, allocated once
+  std::size_t recorded_ = 0;           // entries of pacing_errors_ written
+
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::int64_t> frames_sent_{0};
+  std::atomic<bool> stop_requested_{false};
+  mutable std::mutex mutex_;      // guards last_error_; pairs with wake_ for stop requests
+  std::condition_variable wake_;  // ends a pacing wait early when stop() is called
+  std::string last_error_;
+};
+
+/// Opens a take for replay, choosing the reader by the first file's extension: `.bvh` (the
+/// second path must be empty; fps from its Frame Time unless options.fps is set) or `.asf`
+/// with its `.amc` (120 fps unless set). Throws std::invalid_argument for any other extension
+/// or a missing/extra motion path, and the readers' errors.
+[[nodiscard]] ReplayDriver open_take(const std::string& skeleton_or_bvh, const std::string& amc,
+                                     ReplayOptions options = {});
+
+}  // namespace mocapseg::replay

@@ -1,0 +1,194 @@
+#include "mocapseg/replay/replay_driver.hpp"
+
+#if defined(__linux__)
+#include <pthread.h>
+#endif
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "mocapseg/bvh.hpp"
+#include "mocapseg/types.hpp"
+
+namespace mocapseg::replay {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The driver whose replay thread this is, if any: stop() and wait() called from a callback must
+// not touch thread_, which start() may still be assigning while the thread already runs.
+thread_local const ReplayDriver* replaying = nullptr;
+
+double seconds_since_epoch(Clock::time_point time) {
+  return std::chrono::duration<double>(time.time_since_epoch()).count();
+}
+
+/// Fills in the defaults (fps 0, to -1) and checks the result against the take.
+ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Motion& motion) {
+  if (motion.channels.cols() != skeleton.channels)
+    throw std::invalid_argument("replay: the motion has " + std::to_string(motion.channels.cols()) +
+                                " channels per frame, the skeleton " +
+                                std::to_string(skeleton.channels));
+  if (motion.frames() == 0) throw std::invalid_argument("replay: the motion has no frames");
+  if (options.fps == 0) options.fps = kCmuFps;
+  if (!(options.fps > 0) || !std::isfinite(options.fps))
+    throw std::invalid_argument("replay: fps must be positive, got " + std::to_string(options.fps));
+  if (options.speed != 0 && !(options.speed >= 0.25 && options.speed <= 16))
+    throw std::invalid_argument(
+        "replay: speed must be 0 (as fast as possible) or 0.25 .. 16, got " +
+        std::to_string(options.speed));
+  if (options.to == -1) options.to = motion.frames() - 1;
+  if (options.from < 0 || options.from > options.to || options.to >= motion.frames())
+    throw std::invalid_argument("replay: frame range " + std::to_string(options.from) + ".." +
+                                std::to_string(options.to) + " is not within the take's 0.." +
+                                std::to_string(motion.frames() - 1));
+  return options;
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension;
+}
+
+}  // namespace
+
+ReplayDriver::ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options)
+    : skeleton_(std::move(skeleton)),
+      motion_(std::move(motion)),
+      options_(checked(options, skeleton_, motion_)),
+      pacing_errors_(static_cast<std::size_t>(options_.to - options_.from + 1)) {}
+
+ReplayDriver::~ReplayDriver() { stop(); }
+
+void ReplayDriver::start(Callback callback) {
+  if (running_.load(std::memory_order_acquire))
+    throw std::logic_error("replay: start() while a replay is running");
+  if (thread_.joinable()) thread_.join();  // a replay that ended by itself
+  stop_requested_.store(false, std::memory_order_relaxed);
+  frames_sent_.store(0, std::memory_order_relaxed);
+  recorded_ = 0;
+  {
+    const std::lock_guard lock(mutex_);
+    last_error_.clear();
+  }
+  running_.store(true, std::memory_order_release);
+  try {
+    thread_ = std::thread([this, callback = std::move(callback)] { run(callback); });
+  } catch (...) {
+    running_.store(false, std::memory_order_release);
+    throw;
+  }
+}
+
+void ReplayDriver::request_stop() {
+  {
+    // Set under the mutex: a thread between checking the flag and starting its wait would
+    // otherwise miss the notification and sleep until its deadline.
+    const std::lock_guard lock(mutex_);
+    stop_requested_.store(true, std::memory_order_relaxed);
+  }
+  wake_.notify_all();
+}
+
+void ReplayDriver::stop() {
+  request_stop();
+  if (replaying != this && thread_.joinable()) thread_.join();
+}
+
+void ReplayDriver::wait() {
+  if (replaying != this && thread_.joinable()) thread_.join();
+}
+
+ReplayStatus ReplayDriver::status() const {
+  ReplayStatus status;
+  status.running = running_.load(std::memory_order_acquire);
+  status.frames_sent = frames_sent_.load(std::memory_order_relaxed);
+  const std::lock_guard lock(mutex_);
+  status.last_error = last_error_;
+  return status;
+}
+
+std::span<const double> ReplayDriver::pacing_errors() const {
+  // running_ is cleared (release) after the thread's last write to the errors.
+  if (running_.load(std::memory_order_acquire))
+    throw std::logic_error("replay: pacing_errors() while the replay runs");
+  return {pacing_errors_.data(), recorded_};
+}
+
+void ReplayDriver::run(const Callback& callback) noexcept {
+#if defined(__linux__)
+  // Names the thread in top, perf and gdb; 15 characters, the Linux limit.
+  pthread_setname_np(pthread_self(), "mocapseg-replay");
+#endif
+  replaying = this;
+  try {
+    play(callback);
+  } catch (const std::exception& error) {
+    const std::lock_guard lock(mutex_);
+    last_error_ = error.what();
+  } catch (...) {
+    const std::lock_guard lock(mutex_);
+    last_error_ = "unknown exception";
+  }
+  running_.store(false, std::memory_order_release);
+}
+
+void ReplayDriver::play(const Callback& callback) {
+  const bool paced = options_.speed > 0;
+  const double seconds_per_frame = paced ? 1.0 / (options_.fps * options_.speed) : 0.0;
+  const Clock::time_point start = Clock::now();
+  std::int64_t handed_over = 0;  // k: frames of this run so far, over every pass
+  do {
+    for (int frame = options_.from; frame <= options_.to; ++frame, ++handed_over) {
+      Clock::time_point deadline;
+      if (paced) {
+        deadline =
+            start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                        static_cast<double>(handed_over) * seconds_per_frame));
+        std::unique_lock lock(mutex_);
+        if (wake_.wait_until(lock, deadline,
+                             [&] { return stop_requested_.load(std::memory_order_relaxed); }))
+          return;
+      } else if (stop_requested_.load(std::memory_order_relaxed)) {
+        return;
+      }
+      const Clock::time_point now = Clock::now();
+      if (paced) {
+        const auto index = static_cast<std::size_t>(frame - options_.from);
+        pacing_errors_[index] = std::chrono::duration<double>(now - deadline).count();
+        recorded_ = std::max(recorded_, index + 1);
+      }
+      callback(Frame{motion_.channels.row(frame).data(), frame, seconds_since_epoch(now)});
+      frames_sent_.fetch_add(1, std::memory_order_relaxed);
+    }
+  } while (options_.loop);
+}
+
+ReplayDriver open_take(const std::string& skeleton_or_bvh, const std::string& amc,
+                       ReplayOptions options) {
+  const std::string extension = lower_extension(skeleton_or_bvh);
+  if (extension == ".bvh") {
+    if (!amc.empty())
+      throw std::invalid_argument("replay: a BVH file holds its own motion; got also '" + amc +
+                                  "'");
+    BvhTake take = read_bvh(skeleton_or_bvh);
+    if (options.fps == 0) options.fps = take.fps();
+    return ReplayDriver(std::move(take.skeleton), std::move(take.motion), options);
+  }
+  if (extension == ".asf") {
+    if (amc.empty())
+      throw std::invalid_argument("replay: '" + skeleton_or_bvh + "' needs its AMC motion file");
+    Skeleton skeleton = read_asf(skeleton_or_bvh);
+    Motion motion = read_amc(amc, skeleton);
+    return ReplayDriver(std::move(skeleton), std::move(motion), options);
+  }
+  throw std::invalid_argument("replay: expected an .asf or .bvh file, got '" + skeleton_or_bvh +
+                              "'");
+}
+
+}  // namespace mocapseg::replay

@@ -1,0 +1,88 @@
+// One live take: frames handed over by any driver go through a lock-free SPSC ring to the
+// segmenter's own thread, whose events are published to an EventFanout. The driver never waits:
+// when the ring is full the oldest frame is dropped (counted, and reported in the event stream).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mocapseg/sinks/fanout.hpp"
+#include "mocapseg/spsc_ring.hpp"
+#include "mocapseg/streaming.hpp"
+
+namespace mocapseg::runtime {
+
+/// A frame as it crosses threads: a copy of its channels (the driver's buffer is not ours).
+struct FrameSlot {
+  static constexpr int kMaxChannels = 128;  ///< CMU skeletons have 62
+  int number = 0;
+  double handed_over = 0;  ///< steady clock, seconds (the driver's Frame::timestamp)
+  int channels = 0;
+  std::array<double, kMaxChannels> values{};
+};
+
+struct SessionOptions {
+  StreamParams stream;
+  std::size_t ring_capacity = 1024;  ///< frames (8.5 s at 120 fps); a power of two
+  OverflowPolicy overflow = OverflowPolicy::drop_oldest;
+  std::string take;                  ///< name carried by every event line
+};
+
+struct SessionStats {
+  std::uint64_t frames_processed = 0;
+  std::uint64_t frames_dropped = 0;
+  std::uint64_t events_published = 0;
+};
+
+class LiveSession {
+ public:
+  /// Starts the segmenter thread ("mocapseg-seg"). `fanout` must outlive the session.
+  LiveSession(const Skeleton& skeleton, SessionOptions options, sinks::EventFanout& fanout);
+  ~LiveSession();  ///< finish()
+  LiveSession(const LiveSession&) = delete;
+  LiveSession& operator=(const LiveSession&) = delete;
+
+  /// Driver thread: copies the frame into the ring. Never blocks with drop_oldest.
+  void on_frame(const Frame& frame) noexcept;
+  /// The take has ended: drains the ring, flushes the segmenter (its last events and `end`),
+  /// joins the thread. Idempotent.
+  void finish();
+
+  /// After finish(): per-frame latency (handover to processed), seconds, in processing order.
+  [[nodiscard]] const std::vector<double>& frame_latencies() const { return frame_latencies_; }
+  /// After finish(): latency of each event (capture of the causing frame to publication), seconds.
+  [[nodiscard]] const std::vector<double>& event_latencies() const { return event_latencies_; }
+  /// After finish(): the whole take's segmentation.
+  [[nodiscard]] std::vector<Interval> segments() const { return segmenter_.segments(); }
+  [[nodiscard]] int frames() const { return segmenter_.frames(); }
+  [[nodiscard]] SessionStats stats() const;
+
+ private:
+  void run() noexcept;
+  void process(const FrameSlot& slot);
+  void publish(const std::vector<BoundaryEvent>& events);
+  void publish_dropped();
+
+  SessionOptions options_;
+  int channels_;
+  StreamingSegmenter segmenter_;
+  sinks::EventFanout& fanout_;
+  SpscRing<FrameSlot> ring_;
+  std::atomic<bool> producer_done_{false};
+  std::atomic<std::uint64_t> wake_{0};  // bumped per frame and at finish; the consumer waits on it
+  std::thread thread_;
+  std::vector<double> frame_latencies_;
+  std::vector<double> event_latencies_;
+  std::uint64_t dropped_reported_ = 0;
+  std::atomic<std::uint64_t> processed_{0};
+  std::atomic<std::uint64_t> published_{0};
+};
+
+/// Seconds on the steady clock, the timebase of Frame::timestamp for live drivers.
+[[nodiscard]] double steady_seconds() noexcept;
+
+}  // namespace mocapseg::runtime

@@ -1,0 +1,122 @@
+#include "mocapseg/runtime/live_session.hpp"
+
+#include <pthread.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "mocapseg/sinks/event_line.hpp"
+
+namespace mocapseg::runtime {
+
+double steady_seconds() noexcept {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
+                         sinks::EventFanout& fanout)
+    : options_(std::move(options)),
+      channels_(skeleton.channels),
+      segmenter_(skeleton, options_.stream),
+      fanout_(fanout),
+      ring_(options_.ring_capacity, options_.overflow) {
+  if (skeleton.channels > FrameSlot::kMaxChannels)
+    throw std::invalid_argument("skeleton has " + std::to_string(skeleton.channels) +
+                                " channels; a live frame holds at most " +
+                                std::to_string(FrameSlot::kMaxChannels));
+  frame_latencies_.reserve(1 << 20);  // 2.4 h at 120 fps before the vector ever grows
+  thread_ = std::thread([this] { run(); });
+  pthread_setname_np(thread_.native_handle(), "mocapseg-seg");
+}
+
+LiveSession::~LiveSession() { finish(); }
+
+void LiveSession::on_frame(const Frame& frame) noexcept {
+  FrameSlot slot;
+  slot.number = frame.number;
+  slot.handed_over = frame.timestamp;
+  slot.channels = channels_;
+  std::copy_n(frame.channels, channels_, slot.values.begin());
+  (void)ring_.push(std::move(slot));
+  wake_.fetch_add(1, std::memory_order_release);
+  wake_.notify_one();
+}
+
+void LiveSession::finish() {
+  if (!thread_.joinable()) return;
+  producer_done_.store(true, std::memory_order_release);
+  wake_.fetch_add(1, std::memory_order_release);
+  wake_.notify_one();
+  thread_.join();
+}
+
+SessionStats LiveSession::stats() const {
+  return {processed_.load(), ring_.dropped(), published_.load()};
+}
+
+void LiveSession::run() noexcept {
+  try {
+    FrameSlot slot;
+    for (;;) {
+      // Read the wake counter before looking at the ring: a frame pushed after the look bumps
+      // it, so the wait below returns at once instead of sleeping past that frame.
+      const std::uint64_t seen = wake_.load(std::memory_order_acquire);
+      if (ring_.try_pop(slot)) {
+        process(slot);
+        continue;
+      }
+      if (producer_done_.load(std::memory_order_acquire)) {
+        if (ring_.try_pop(slot)) {  // a frame pushed just before the flag
+          process(slot);
+          continue;
+        }
+        break;
+      }
+      wake_.wait(seen, std::memory_order_acquire);  // a futex: no polling, no added latency
+    }
+    publish_dropped();
+    publish(segmenter_.finish());
+  } catch (const std::exception& e) {
+    fanout_.publish(sinks::OutgoingEvent{
+        0, nlohmann::json{{"type", "error"}, {"take", options_.take}, {"what", e.what()}}.dump()});
+  }
+}
+
+void LiveSession::process(const FrameSlot& slot) {
+  const auto& events = segmenter_.push({slot.values.data(), slot.number, slot.handed_over});
+  frame_latencies_.push_back(steady_seconds() - slot.handed_over);
+  processed_.fetch_add(1, std::memory_order_relaxed);
+  if (!events.empty()) publish(events);
+  if (ring_.dropped() != dropped_reported_) publish_dropped();
+}
+
+void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
+  for (const BoundaryEvent& event : events) {
+    if (event.type == EventType::end) {
+      nlohmann::json line{{"type", "end"}, {"take", options_.take}, {"frames", segmenter_.frames()},
+                          {"dropped", ring_.dropped()}};
+      nlohmann::json segments = nlohmann::json::array();
+      for (const Interval& s : segmenter_.segments())
+        segments.push_back({{"start", s.start}, {"end", s.end}});
+      line["segments"] = segments;
+      fanout_.publish(sinks::OutgoingEvent{0, line.dump()});
+    } else {
+      fanout_.publish(event, options_.take, sinks::wall_clock_seconds());
+    }
+    event_latencies_.push_back(steady_seconds() - event.captured_at);
+    published_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void LiveSession::publish_dropped() {
+  const std::uint64_t dropped = ring_.dropped();
+  if (dropped == dropped_reported_) return;
+  dropped_reported_ = dropped;
+  fanout_.publish(sinks::OutgoingEvent{
+      0, nlohmann::json{{"type", "dropped"}, {"take", options_.take}, {"frames", dropped},
+                        {"at_frame", segmenter_.frames()}}.dump()});
+}
+
+}  // namespace mocapseg::runtime

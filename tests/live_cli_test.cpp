@@ -1,0 +1,97 @@
+// `mocapseg replay` run as a user runs it: the live runtime end to end on a shared take.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "data_paths.hpp"
+
+namespace mocapseg {
+namespace {
+
+std::string take_args() {
+  return " --asf " + testing::data_path("cmu/13.asf") + " --amc " +
+         testing::data_path("cmu/13_30.amc");
+}
+
+std::string run_capture(const std::string& arguments) {
+  FILE* pipe = popen((std::string(MOCAPSEG_CLI) + " " + arguments + " 2>/dev/null").c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  if (pipe != nullptr) pclose(pipe);
+  return output;
+}
+
+nlohmann::json last_line(const std::string& output) {
+  const auto end = output.find_last_not_of('\n');
+  const auto start = output.rfind('\n', end);
+  return nlohmann::json::parse(output.substr(start == std::string::npos ? 0 : start + 1));
+}
+
+TEST(LiveCli, ReplayAtMaxSpeedEndsWithTheStreamingSegmentation) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto replayed = last_line(run_capture("replay --speed max" + take_args()));
+  const auto streamed = last_line(run_capture("stream" + take_args()));
+  ASSERT_EQ(replayed["type"], "end");
+  EXPECT_EQ(replayed["frames"], 2465);
+  EXPECT_EQ(replayed["dropped"], 0);  // --speed max blocks instead of dropping
+  EXPECT_EQ(replayed["segments"], streamed["segments"]);
+}
+
+TEST(LiveCli, ReplayWritesSidecarsWhenTheTakeEnds) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_sidecars";
+  std::filesystem::remove_all(folder);
+  (void)run_capture("replay --quiet --speed max --to 599 --out " + folder.string() + take_args());
+  std::ifstream json_file(folder / "13_30.segments.json");
+  ASSERT_TRUE(json_file) << "no JSON sidecar";
+  const auto sidecar = nlohmann::json::parse(json_file);
+  EXPECT_EQ(sidecar["take"], "13_30");
+  EXPECT_EQ(sidecar["segments"].back()["end"], 599);
+  std::ifstream csv(folder / "13_30.segments.csv");
+  std::string comment, header;
+  std::getline(csv, comment);
+  std::getline(csv, header);
+  EXPECT_EQ(header, "take,fps,segment,start,end,status,revision");
+}
+
+TEST(LiveCli, KilledMidTakeLeavesALogWhoseEveryLineParses) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto log = std::filesystem::temp_directory_path() / "mocapseg_killed.log";
+  std::filesystem::remove(log);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string asf = testing::data_path("cmu/13.asf");
+    const std::string amc = testing::data_path("cmu/13_30.amc");
+    execl(MOCAPSEG_CLI, MOCAPSEG_CLI, "replay", "--quiet", "--speed", "4", "--events",
+          log.c_str(), "--asf", asf.c_str(), "--amc", amc.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // 13_30 at 4x lasts 5 s; its first boundary events come within 2.5 s.
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "replay ended before it was killed";
+  std::ifstream in(log);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    EXPECT_TRUE(nlohmann::json::accept(line)) << line;
+    ++lines;
+  }
+  EXPECT_GT(lines, 0);
+}
+
+}  // namespace
+}  // namespace mocapseg
