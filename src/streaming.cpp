@@ -235,8 +235,7 @@ void StreamingSegmenter::reverify_all() {
     if (c.refined && c.frame > oldest) held.push_back(c.frame - oldest);
   if (held.empty()) return;
   const std::vector<int> kept = merge_similar_segments(history_rows({oldest, frames_ - 1}), held,
-                                                       params_.segmenter.verify,
-                                                       params_.segmenter.refine.gmm);
+                                                       params_.segmenter.verify, stream_gmm());
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& c = changes_[k];
     if (!c.refined || c.frame <= oldest) continue;
@@ -282,7 +281,7 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   local_pending.provisional -= span.start;
   regions.pending = {local_pending};
   RefineParams refine = params_.segmenter.refine;
-  refine.gmm.max_iterations = params_.gmm_iterations;
+  refine.gmm = stream_gmm();
   const std::vector<int> refined = refine_boundaries(local, regions, refine);
   const std::vector<int> verified =
       merge_similar_segments(local, refined, params_.segmenter.verify, refine.gmm);
@@ -293,6 +292,12 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   change.refined = true;
   change.frame = verified.front() + span.start;
   emit(EventType::refined, change, change.frame);
+}
+
+GmmParams StreamingSegmenter::stream_gmm() const {
+  GmmParams gmm = params_.segmenter.refine.gmm;
+  gmm.max_iterations = params_.gmm_iterations;
+  return gmm;
 }
 
 void StreamingSegmenter::emit(EventType type, const Change& change, int frame) {

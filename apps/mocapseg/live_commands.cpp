@@ -84,6 +84,13 @@ struct SourceOptions {
   }
 
   [[nodiscard]] std::string take() const { return take_name(bvh.empty() ? amc : bvh); }
+
+  /// A file replayed as fast as possible has no device to keep up with: losing frames there
+  /// would only make the result depend on the machine's speed, so `auto` blocks then.
+  [[nodiscard]] OverflowPolicy overflow_policy(const std::string& overflow) const {
+    if (overflow == "block" || (overflow == "auto" && speed == "max")) return OverflowPolicy::block;
+    return overflow == "drop-newest" ? OverflowPolicy::drop_newest : OverflowPolicy::drop_oldest;
+  }
 };
 
 double percentile(std::vector<double> values, double q) {
@@ -174,14 +181,6 @@ struct ReplayCommand {
     c->callback([this] { run(); });
   }
 
-  /// A file replayed as fast as possible has no device to keep up with: losing frames there
-  /// would only make the result depend on the machine's speed.
-  [[nodiscard]] OverflowPolicy overflow_policy() const {
-    if (overflow == "block" || (overflow == "auto" && source.speed == "max"))
-      return OverflowPolicy::block;
-    return overflow == "drop-newest" ? OverflowPolicy::drop_newest : OverflowPolicy::drop_oldest;
-  }
-
   void run() {
     std::signal(SIGINT, on_interrupt);
     replay::ReplayDriver driver = source.open();
@@ -204,7 +203,7 @@ struct ReplayCommand {
       const Endpoint at = parse_endpoint(osc, "--osc");
       fanout.add_sink(std::make_shared<sinks::OscSink>(at.host, at.port));
     }
-    runtime::SessionOptions options{stream, ring, overflow_policy(), source.take()};
+    runtime::SessionOptions options{stream, ring, source.overflow_policy(overflow), source.take()};
     runtime::LiveSession session(driver.skeleton(), options, fanout);
     const auto started = std::chrono::steady_clock::now();
     driver.start([&](const Frame& frame) { session.on_frame(frame); });
@@ -249,7 +248,7 @@ struct LatencyCommand {
     for (int i = 0; i < streams; ++i) {
       // Built in place: a driver owns a thread and neither copies nor moves.
       drivers.emplace_back(new replay::ReplayDriver(source.open()));
-      runtime::SessionOptions options{stream, 1024, OverflowPolicy::drop_oldest,
+      runtime::SessionOptions options{stream, 1024, source.overflow_policy("auto"),
                                       source.take() + "#" + std::to_string(i)};
       sessions.push_back(
           std::make_unique<runtime::LiveSession>(drivers.back()->skeleton(), options, fanout));
@@ -273,6 +272,7 @@ struct LatencyCommand {
                            double seconds) const {
     std::vector<double> frame_latency, event_latency, pacing;
     std::uint64_t frames = 0, dropped = 0;
+    const runtime::SessionStats first = sessions.front()->stats();
     for (const auto& session : sessions) {
       const auto& f = session->frame_latencies();
       frame_latency.insert(frame_latency.end(), f.begin(), f.end());
@@ -291,6 +291,11 @@ struct LatencyCommand {
             {"wall_seconds", seconds},
             {"frames", frames},
             {"frames_dropped", dropped},
+            // Stream 0: first to last handover (the replay's own duration) and first handover
+            // to last frame processed (what --speed max measures: the runtime's throughput).
+            {"replay_seconds", first.last_handover - first.first_handover},
+            {"processed_seconds", first.last_processed - first.first_handover},
+            {"take_seconds", static_cast<double>(first.frames_processed) / kCmuFps},
             {"frame_latency", distribution_us(frame_latency)},
             {"pacing_error", distribution_us(pacing)},
             {"event_latency", distribution_us(event_latency)},

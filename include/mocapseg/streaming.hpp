@@ -119,6 +119,7 @@ class StreamingSegmenter {
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
   [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;
   void emit(EventType type, const Change& change, int frame);
+  [[nodiscard]] GmmParams stream_gmm() const;  ///< the offline GMM settings, fewer iterations
 
   StreamParams params_;
   Kinematics kinematics_;

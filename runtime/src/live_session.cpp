@@ -53,7 +53,8 @@ void LiveSession::finish() {
 }
 
 SessionStats LiveSession::stats() const {
-  return {processed_.load(), ring_.dropped(), published_.load()};
+  return {processed_.load(), ring_.dropped(), published_.load(),
+          first_handover_,    last_handover_,  last_processed_};
 }
 
 void LiveSession::run() noexcept {
@@ -86,7 +87,10 @@ void LiveSession::run() noexcept {
 
 void LiveSession::process(const FrameSlot& slot) {
   const auto& events = segmenter_.push({slot.values.data(), slot.number, slot.handed_over});
-  frame_latencies_.push_back(steady_seconds() - slot.handed_over);
+  last_processed_ = steady_seconds();
+  frame_latencies_.push_back(last_processed_ - slot.handed_over);
+  if (processed_.load(std::memory_order_relaxed) == 0) first_handover_ = slot.handed_over;
+  last_handover_ = slot.handed_over;
   processed_.fetch_add(1, std::memory_order_relaxed);
   if (!events.empty()) publish(events);
   if (ring_.dropped() != dropped_reported_) publish_dropped();

@@ -36,6 +36,9 @@ struct SessionStats {
   std::uint64_t frames_processed = 0;
   std::uint64_t frames_dropped = 0;
   std::uint64_t events_published = 0;
+  double first_handover = 0;   ///< steady seconds of the first frame's handover
+  double last_handover = 0;    ///< ... of the last one
+  double last_processed = 0;   ///< when the last frame left the segmenter
 };
 
 class LiveSession {
@@ -78,6 +81,7 @@ class LiveSession {
   std::vector<double> frame_latencies_;
   std::vector<double> event_latencies_;
   std::uint64_t dropped_reported_ = 0;
+  double first_handover_ = 0, last_handover_ = 0, last_processed_ = 0;  // segmenter thread
   std::atomic<std::uint64_t> processed_{0};
   std::atomic<std::uint64_t> published_{0};
 };
