@@ -107,7 +107,12 @@ void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
       line["segments"] = segments;
       fanout_.publish(sinks::OutgoingEvent{0, line.dump()});
     } else {
-      fanout_.publish(event, options_.take, sinks::wall_clock_seconds());
+      // Consumers on other machines compare wall clocks: the causing frame's handover is sent
+      // as wall-clock time too, moved back from now by its age on the steady clock.
+      const double wall = sinks::wall_clock_seconds();
+      BoundaryEvent outgoing = event;
+      outgoing.captured_at = wall - (steady_seconds() - event.captured_at);
+      fanout_.publish(outgoing, options_.take, wall);
     }
     event_latencies_.push_back(steady_seconds() - event.captured_at);
     published_.fetch_add(1, std::memory_order_relaxed);
