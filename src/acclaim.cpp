@@ -338,14 +338,6 @@ class AsfParser {
   std::vector<int> parent_line_;  // per bone: the ':hierarchy' line that gave it its parent
 };
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
-}
-
 /// Reads AMC frames; a frame is its number line followed by one line per bone with dofs.
 class AmcParser {
  public:
@@ -509,7 +501,7 @@ Skeleton parse_asf(std::string_view text, const std::string& source) {
   return AsfParser(text, source).parse();
 }
 
-Skeleton read_asf(const std::string& path) { return parse_asf(read_file(path), path); }
+Skeleton read_asf(const std::string& path) { return parse_asf(read_text_file(path), path); }
 
 Motion parse_amc(std::string_view text, const Skeleton& skeleton, const std::string& source,
                  int max_frames) {
@@ -517,7 +509,7 @@ Motion parse_amc(std::string_view text, const Skeleton& skeleton, const std::str
 }
 
 Motion read_amc(const std::string& path, const Skeleton& skeleton, int max_frames) {
-  return parse_amc(read_file(path), skeleton, path, max_frames);
+  return parse_amc(read_text_file(path), skeleton, path, max_frames);
 }
 
 }  // namespace mocapseg

@@ -50,14 +50,6 @@ bool number_prefix(std::string_view token) {
   return token.find_first_not_of("0123456789+-.eE") == std::string_view::npos;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
-}
-
 /// Reads the hierarchy token by token (braces and keywords may share or split lines), then the
 /// motion line by line (one frame per line), then builds the Skeleton described in bvh.hpp.
 class BvhParser {
@@ -403,7 +395,7 @@ BvhTake parse_bvh(std::string_view text, const std::string& source, double metre
 }
 
 BvhTake read_bvh(const std::string& path, double metres_per_unit) {
-  return parse_bvh(read_file(path), path, metres_per_unit);
+  return parse_bvh(read_text_file(path), path, metres_per_unit);
 }
 
 }  // namespace mocapseg

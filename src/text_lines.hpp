@@ -4,10 +4,23 @@
 
 #include <charconv>
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <vector>
 
 namespace mocapseg {
+
+/// A whole file as text; throws std::runtime_error naming the path when it cannot be opened.
+inline std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  std::ostringstream contents;
+  contents << in.rdbuf();
+  return contents.str();
+}
 
 /// Parses a whole token as a finite double (NaN and infinities are rejected).
 inline bool parse_finite(std::string_view token, double& value) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "data_paths.hpp"
+
 #include <algorithm>
 #include <cstddef>
 #include <filesystem>
@@ -27,11 +29,6 @@ const std::filesystem::path& cmu_dir() {
   return dir;
 }
 
-#define REQUIRE_CMU_DATA()                                                              \
-  do {                                                                                  \
-    if (!std::filesystem::is_directory(cmu_dir()))                                      \
-      GTEST_SKIP() << "CMU data folder " << cmu_dir() << " is missing; skipping test"; \
-  } while (false)
 
 /// Contents of a CMU file, read once per test program.
 const std::string& cmu_text(const std::string& name) {
@@ -251,7 +248,7 @@ TEST(AcclaimReader, SmallHandWrittenFilesParse) {
 }
 
 TEST(AcclaimReader, RealFilesParse) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const struct {
     const char* asf;
     const char* amc;
@@ -284,7 +281,7 @@ TEST(AcclaimReader, RealFilesParse) {
 }
 
 TEST(AcclaimReader, CrlfAndLfGiveIdenticalResults) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& asf = cmu_text("13.asf");
   const std::string& amc = cmu_text("13_30.amc");
   ASSERT_NE(asf.find("\r\n"), std::string::npos);
@@ -386,7 +383,7 @@ TEST(AcclaimReader, RandomBytesOnlyEverThrowParseError) {
 // ASF errors.
 
 TEST(AcclaimReader, TruncatedAsfInBonedata) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& asf = cmu_text("13.asf");
   const std::size_t name = line_start(asf, "     name ltibia");
   const std::size_t begin = asf.rfind("  begin", name);
@@ -410,7 +407,7 @@ TEST(AcclaimReader, TruncatedAsfInBonedata) {
 }
 
 TEST(AcclaimReader, TruncatedAsfInHierarchy) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& asf = cmu_text("13.asf");
   const std::size_t line = line_start(asf, "    lfemur ltibia");
   // After a whole line: 'end' is missing.
@@ -449,7 +446,7 @@ TEST(AcclaimReader, UnknownDofToken) {
                         "expected a root channel (TX TY TZ RX RY RZ), got 'TQ'"));
   // Dof names are case-insensitive, as CMU's root 'order' line shows.
   EXPECT_EQ(mocapseg::parse_asf(with_line(kSmallAsf, 29, "    dof RX ry Rz"), "t").channels, 10);
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& asf = cmu_text("13.asf");
   const std::size_t dof = line_start(asf, "    dof rx ry rz");
   EXPECT_TRUE(asf_fails(replace_line(asf, dof, "    dof rx ry rzz"), line_at(asf, dof),
@@ -486,7 +483,7 @@ TEST(AcclaimReader, HierarchyUnknownBone) {
   // A bone left out of the hierarchy: the error names the bone's 'begin' line.
   EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 46, "    thigh"), 34,
                         "bone 'shin' is not in the ':hierarchy'"));
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& asf = cmu_text("13.asf");
   const std::size_t line = line_start(asf, "    lfemur ltibia");
   EXPECT_TRUE(asf_fails(replace_line(asf, line, "    lfemur ltibai"), line_at(asf, line),
@@ -516,7 +513,7 @@ TEST(AcclaimReader, HierarchyCycle) {
 TEST(AcclaimReader, AmcBoneNotInSkeleton) {
   EXPECT_TRUE(amc_fails(with_line(kSmallAmc, 11, "tail 11 21 31"), small_skeleton(), 11,
                         "bone 'tail' is not in the skeleton small.asf"));
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& amc = cmu_text("13_30.amc");
   const Skeleton& skeleton = cmu_skeleton("13.asf");
   const std::size_t at = line_start(amc, "rthumb ", line_start(amc, "500\r"));
@@ -533,7 +530,7 @@ TEST(AcclaimReader, AmcBoneNotInSkeleton) {
 }
 
 TEST(AcclaimReader, AmcWrongValueCount) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& amc = cmu_text("13_30.amc");
   const Skeleton& skeleton = cmu_skeleton("13.asf");
   const std::size_t at = line_start(amc, "lfemur ", line_start(amc, "1000\r"));
@@ -563,7 +560,7 @@ TEST(AcclaimReader, AmcNonFiniteValues) {
   }
   EXPECT_TRUE(amc_fails(with_line(kSmallAmc, 14, "thigh 1 2 3x"), small_skeleton(), 14,
                         "value 3, got '3x'"));
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& amc = cmu_text("13_30.amc");
   const std::size_t at = line_start(amc, "root ", line_start(amc, "1200\r"));
   EXPECT_TRUE(amc_fails(replace_line(amc, at, "root 0 16 -2 nan -6 1"), cmu_skeleton("13.asf"),
@@ -583,7 +580,7 @@ TEST(AcclaimReader, AmcFrameNumbers) {
   const std::string from_seven =
       with_line(with_line(with_line(kSmallAmc, 4, "7"), 8, "8"), 12, "9");
   EXPECT_EQ(mocapseg::parse_amc(from_seven, small_skeleton(), "t").frames(), 3);
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& amc = cmu_text("13_30.amc");
   const std::size_t at = line_start(amc, "1000\r");
   EXPECT_TRUE(amc_fails(replace_line(amc, at, "1001"), cmu_skeleton("13.asf"), line_at(amc, at),
@@ -628,7 +625,7 @@ TEST(AcclaimReader, AmcBoneWithoutDofsDoesNotCountTowardsFrame) {
 // Truncated last frame, max_frames.
 
 TEST(AcclaimReader, TruncatedLastFrameIsDroppedWithWarning) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const struct {
     const char* asf;
     const char* amc;
@@ -661,7 +658,7 @@ TEST(AcclaimReader, TruncatedLastFrameIsDroppedWithWarning) {
 // only a short value count was recognised as truncation. This sweep cuts the third frame of a
 // three-frame prefix of 13_30 at every byte.
 TEST(AcclaimReader, TruncationAtEveryByteOfTheLastFrame) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string& full = cmu_text("13_30.amc");
   const Skeleton& skeleton = cmu_skeleton("13.asf");
   const std::string text = full.substr(0, line_start(full, "4\r"));
@@ -732,7 +729,7 @@ TEST(AcclaimReader, MaxFrames) {
   EXPECT_EQ(mocapseg::parse_amc(with_line(kSmallAmc, 14, "garbage"), small_skeleton(), "s", 2)
                 .frames(),
             2);
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton& skeleton = cmu_skeleton("13.asf");
   const std::string& amc = cmu_text("13_30.amc");
   const Motion all = mocapseg::parse_amc(amc, skeleton, "13_30.amc");
@@ -746,7 +743,7 @@ TEST(AcclaimReader, ReadFileErrors) {
   EXPECT_THROW((void)mocapseg::read_asf("/nonexistent/dir/x.asf"), std::runtime_error);
   EXPECT_THROW((void)mocapseg::read_amc("/nonexistent/dir/x.amc", small_skeleton()),
                std::runtime_error);
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton skeleton = mocapseg::read_asf((cmu_dir() / "86.asf").string());
   EXPECT_EQ(skeleton.source, (cmu_dir() / "86.asf").string());
   EXPECT_EQ(mocapseg::read_amc((cmu_dir() / "86_01.amc").string(), skeleton, 7).frames(), 7);

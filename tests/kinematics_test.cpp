@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "data_paths.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -32,11 +34,6 @@ const std::filesystem::path& cmu_dir() {
   return dir;
 }
 
-#define REQUIRE_CMU_DATA()                                                              \
-  do {                                                                                  \
-    if (!std::filesystem::is_directory(cmu_dir()))                                      \
-      GTEST_SKIP() << "CMU data folder " << cmu_dir() << " is missing; skipping test"; \
-  } while (false)
 
 const Skeleton& skeleton13() {
   static const Skeleton skeleton = mocapseg::read_asf((cmu_dir() / "13.asf").string());
@@ -160,7 +157,7 @@ TEST(Kinematics, RootTranslationInMetres) {
   // 45 units = 45 * 0.0254 / 0.45 m = 2.54 m; -90 units = -5.08 m; 4.5 units = 0.254 m.
   expect_near(positions.col(0), Vector3d(2.54, -5.08, 0.254), 1e-12, "root");
 
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Kinematics cmu(skeleton13());
   JointPositions cmu_positions(3, cmu.joints());
   const Motion& motion = motion13_30();
@@ -174,7 +171,7 @@ TEST(Kinematics, RootTranslationInMetres) {
 }
 
 TEST(Kinematics, RestPoseEndsAreParentEndsPlusOffsets) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton& skeleton = skeleton13();
   const Kinematics kinematics(skeleton);
   JointPositions positions(3, kinematics.joints());
@@ -189,7 +186,7 @@ TEST(Kinematics, RestPoseEndsAreParentEndsPlusOffsets) {
 }
 
 TEST(Kinematics, BoneLengthsPreservedInEveryFrame) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton& skeleton = skeleton13();
   const Motion& motion = motion13_30();
   ASSERT_EQ(motion.frames(), 2465);
@@ -214,7 +211,7 @@ TEST(Kinematics, BoneLengthsPreservedInEveryFrame) {
 // Features.
 
 TEST(Features, RangesOnRealTakes) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const mocapseg::TakeFeatures features = mocapseg::compute_features(skeleton13(), motion13_30());
   ASSERT_EQ(features.frames(), 2465);
   EXPECT_TRUE(features.angles.allFinite());
@@ -239,7 +236,7 @@ TEST(Features, RangesOnRealTakes) {
 }
 
 TEST(Features, HandBuiltElbows) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton& skeleton = skeleton13();
   const mocapseg::FeatureExtractor extractor(skeleton);
   ASSERT_EQ(mocapseg::kAnglePairs[0].first, "lhumerus");
@@ -282,7 +279,7 @@ TEST(Features, HandBuiltElbows) {
 }
 
 TEST(Features, ElbowThroughKinematics) {
-  REQUIRE_CMU_DATA();
+  MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton& skeleton = skeleton13();
   const Kinematics kinematics(skeleton);
   const mocapseg::FeatureExtractor extractor(skeleton);
