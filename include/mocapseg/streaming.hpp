@@ -32,7 +32,9 @@ struct StreamParams {
   int normalise_window = 4800;
   int resolve_every = 30;     ///< eigenvectors re-solved every this many frames (0.25 s)
   int history = 1 << 14;      ///< frames of features kept for refinement (136 s at 120 fps)
-  int stable_frames = 240;    ///< S: no new boundary for this long before refining (2 s)
+  /// S: no new boundary for this long before refining (1.5 s): a minimum segment's worth, so
+  /// a boundary that could still be merged away as too short is not refined yet.
+  int stable_frames = 180;
   int min_side = 180;         ///< L: frames each confidence region needs before refining
   /// Frames of each confidence region (nearest the pending region) that refinement and
   /// verification model (2 s).
