@@ -20,10 +20,15 @@ nlohmann::json candidates_json(const std::vector<Candidate>& candidates) {
 
 }  // namespace
 
+nlohmann::json segments_json(const std::vector<Interval>& segments) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Interval& s : segments) list.push_back({{"start", s.start}, {"end", s.end}});
+  return list;
+}
+
 nlohmann::json segmentation_json(const std::string& take, const Segmentation& result,
                                  const nlohmann::json& params) {
-  nlohmann::json segments = nlohmann::json::array();
-  for (const Interval& s : result.segments) segments.push_back({{"start", s.start}, {"end", s.end}});
+  const nlohmann::json segments = segments_json(result.segments);
   std::vector<Interval> pending;
   for (const PendingRegion& p : result.regions.pending) pending.push_back(p.frames);
   return {{"take", take},

@@ -257,12 +257,6 @@ struct EvalCommand {
   }
 };
 
-nlohmann::json segments_json(const std::vector<Interval>& segments) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const Interval& s : segments) list.push_back({{"start", s.start}, {"end", s.end}});
-  return list;
-}
-
 nlohmann::json event_json(const BoundaryEvent& e) {
   return {{"type", to_string(e.type)}, {"id", e.id}, {"frame", e.frame},
           {"emitted_at", e.emitted_at}, {"pending", {e.pending.start, e.pending.end}}};

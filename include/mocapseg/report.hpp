@@ -14,6 +14,9 @@ namespace mocapseg {
 [[nodiscard]] nlohmann::json segmentation_json(const std::string& take, const Segmentation& result,
                                                const nlohmann::json& params);
 
+/// [{"start": s, "end": e}, ...]: the segments array every output (segment, stream, replay) uses.
+[[nodiscard]] nlohmann::json segments_json(const std::vector<Interval>& segments);
+
 /// One line per segment: take,segment,start,end,frames (0-based inclusive frames).
 void write_segments_csv(std::ostream& out, const std::string& take,
                         const std::vector<Interval>& segments);

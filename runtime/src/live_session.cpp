@@ -6,6 +6,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include "mocapseg/report.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 
 namespace mocapseg::runtime {
@@ -101,10 +102,7 @@ void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
     if (event.type == EventType::end) {
       nlohmann::json line{{"type", "end"}, {"take", options_.take}, {"frames", segmenter_.frames()},
                           {"dropped", ring_.dropped()}};
-      nlohmann::json segments = nlohmann::json::array();
-      for (const Interval& s : segmenter_.segments())
-        segments.push_back({{"start", s.start}, {"end", s.end}});
-      line["segments"] = segments;
+      line["segments"] = segments_json(segmenter_.segments());
       fanout_.publish(sinks::OutgoingEvent{0, line.dump()});
     } else {
       // Consumers on other machines compare wall clocks: the causing frame's handover is sent
