@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <future>
 
 #include "mocapseg/refine.hpp"
 #include "mocapseg/verify.hpp"
@@ -18,6 +19,7 @@ nlohmann::json to_json(const StreamParams& p) {
   json["min_side"] = p.min_side;
   json["context"] = p.context;
   json["stream_gmm_iterations"] = p.gmm_iterations;
+  json["refine_delay"] = p.refine_delay;
   return json;
 }
 
@@ -142,8 +144,9 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
   // The channel may have merged this cut into its previous candidate: that candidate's change
   // then moves (CutMerger keeps one candidate per change of behaviour).
   Change* target = nullptr;
+  const auto decided = [](const Change& c) { return c.refined || c.job.valid(); };
   for (Change& c : changes_) {
-    if (c.refined) continue;
+    if (decided(c)) continue;
     const auto& own = slot(c);
     if (own && own->window.start <= candidate.window.end && candidate.window.start <= own->window.end) {
       target = &c;
@@ -152,7 +155,7 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
   }
   if (target == nullptr) {
     for (Change& c : changes_)
-      if (!c.refined && !slot(c) && std::abs(c.pending.provisional - candidate.frame) <= pair_gap)
+      if (!decided(c) && !slot(c) && std::abs(c.pending.provisional - candidate.frame) <= pair_gap)
         target = &c;
   }
   bool created = false;
@@ -198,7 +201,7 @@ void StreamingSegmenter::refine_ready(bool at_end) {
   const int now = frames_ - 1;
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& change = changes_[k];
-    if (change.refined) continue;
+    if (change.refined || change.job.valid()) continue;
     const int left_length = change.pending.frames.start - confidence_start_before(k);
     const int right_end = k + 1 < changes_.size() ? changes_[k + 1].pending.frames.start - 1 : now;
     const int right_length = right_end - change.pending.frames.end;
@@ -208,10 +211,26 @@ void StreamingSegmenter::refine_ready(bool at_end) {
                         right_length >= params_.min_side;
     if (!stable && !at_end) continue;
     refine(change, right_end);
-    if (!change.refined) {  // retracted: its neighbours become one confidence region
+  }
+  apply_refinements(at_end);
+}
+
+void StreamingSegmenter::apply_refinements(bool all) {
+  const int now = frames_ - 1;
+  for (std::size_t k = 0; k < changes_.size(); ++k) {
+    Change& change = changes_[k];
+    if (!change.job.valid() || (!all && change.due > now)) continue;
+    const std::optional<int> outcome = change.job.get();
+    change.job = {};
+    if (!outcome) {  // retracted: its neighbours become one confidence region
+      emit(EventType::retracted, change, change.pending.provisional);
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
+      continue;
     }
+    change.refined = true;
+    change.frame = *outcome;
+    emit(EventType::refined, change, change.frame);
   }
 }
 
@@ -271,8 +290,9 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
     emit(EventType::refined, change, change.frame);
     return;
   }
-  // The offline code on this neighbourhood: two confidence regions around one pending region.
-  const TakeFeatures local = history_rows(span);
+  // The offline code on this neighbourhood: two confidence regions around one pending region,
+  // on a snapshot of it, so the job shares nothing with this thread.
+  TakeFeatures local = history_rows(span);
   Regions regions;
   regions.confidence = {{0, pending.start - span.start - 1},
                         {pending.end - span.start + 1, span.end - span.start}};
@@ -282,16 +302,20 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   regions.pending = {local_pending};
   RefineParams refine = params_.segmenter.refine;
   refine.gmm = stream_gmm();
-  const std::vector<int> refined = refine_boundaries(local, regions, refine);
-  const std::vector<int> verified =
-      merge_similar_segments(local, refined, params_.segmenter.verify, refine.gmm);
-  if (verified.empty()) {
-    emit(EventType::retracted, change, change.pending.provisional);
-    return;
-  }
-  change.refined = true;
-  change.frame = verified.front() + span.start;
-  emit(EventType::refined, change, change.frame);
+  const VerifyParams verify = params_.segmenter.verify;
+  const int offset = span.start;
+  auto job = [local = std::move(local), regions = std::move(regions), refine, verify,
+              offset]() -> std::optional<int> {
+    const std::vector<int> verified = merge_similar_segments(
+        local, refine_boundaries(local, regions, refine), verify, refine.gmm);
+    if (verified.empty()) return std::nullopt;
+    return verified.front() + offset;
+  };
+  change.job = std::async(params_.async_refinement ? std::launch::async : std::launch::deferred,
+                          std::move(job))
+                   .share();
+  change.due = frames_ - 1 + params_.refine_delay;
+  ++refinements_started_;
 }
 
 GmmParams StreamingSegmenter::stream_gmm() const {

@@ -1,5 +1,6 @@
 // Steady-state streaming allocates nothing per frame: counted with a replaced global operator
-// new. Frames that emit events may allocate (refinement fits GMMs); all others must not.
+// new. Frames that emit events or start a refinement (its snapshot) may allocate; all others
+// must not.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -37,7 +38,9 @@ TEST(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
   long quiet_frames = 0, allocations_in_quiet_frames = 0;
   for (int t = 0; t < motion.frames(); ++t) {
     const long before = g_allocations.load();
-    const bool eventful = !segmenter.push({motion.channels.row(t).data(), t, t / kCmuFps}).empty();
+    const int refinements = segmenter.refinements_started();
+    const bool eventful = !segmenter.push({motion.channels.row(t).data(), t, t / kCmuFps}).empty() ||
+                          segmenter.refinements_started() != refinements;
     const long allocated = g_allocations.load() - before;
     if (t < warm_up || eventful) continue;
     ++quiet_frames;

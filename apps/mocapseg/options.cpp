@@ -94,6 +94,9 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
     command.add_option("--context", stream.context,
                   "frames of each side that refinement and verification model")
         ->check(CLI::PositiveNumber)->capture_default_str();
+    command.add_option("--refine-delay", stream.refine_delay,
+                  "frames from deciding a refinement to its event")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
     command.add_option("--stream-gmm-iterations", stream.gmm_iterations,
                   "EM iterations of streaming refinement")
         ->check(CLI::PositiveNumber)->capture_default_str();

@@ -8,6 +8,7 @@
 //   around a pending region are stable -> refined or retracted event.
 #pragma once
 
+#include <future>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,12 @@ struct StreamParams {
   /// bounds one refinement to a few milliseconds, so the frames queued behind it on a live
   /// runtime stay within a frame period.
   int gmm_iterations = 20;
+  /// Frames between deciding to refine a boundary and the refined (or retracted) event (0.1 s).
+  /// The decision snapshots its inputs, so the outcome is the same whether the GMM fits run on
+  /// a worker thread meanwhile (`async_refinement`, the live runtime's choice: the segmenter
+  /// thread never stalls on them) or at the due frame: same input, same events, either way.
+  int refine_delay = 12;
+  bool async_refinement = false;
 };
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);
@@ -79,6 +86,9 @@ class StreamingSegmenter {
   [[nodiscard]] std::vector<Interval> segments() const;
   [[nodiscard]] int frames() const { return frames_; }
   [[nodiscard]] const StreamParams& params() const { return params_; }
+  /// Refinements started so far (each snapshots its neighbourhood: the one per-frame allocation
+  /// besides events).
+  [[nodiscard]] int refinements_started() const { return refinements_started_; }
 
  private:
   /// One feature set's chain, PPCA to merged cuts.
@@ -111,11 +121,16 @@ class StreamingSegmenter {
     int last_update = 0;  ///< frame at which a candidate last joined this change
     bool refined = false;
     int frame = 0;        ///< refined boundary
+    /// A refinement under way: its outcome (the refined frame, or nothing to retract) takes
+    /// effect at frame `due`, whether it ran on a worker thread or runs then.
+    std::shared_future<std::optional<int>> job;
+    int due = 0;
   };
 
   void add_candidate(const Candidate& candidate, bool from_angle);
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
+  void apply_refinements(bool all);
   void reverify_all();
   void retract_near_end();
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
@@ -134,6 +149,7 @@ class StreamingSegmenter {
   std::vector<BoundaryEvent> events_;
   int frames_ = 0;
   int next_id_ = 0;
+  int refinements_started_ = 0;
   double timestamp_ = 0;
 };
 

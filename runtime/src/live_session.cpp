@@ -16,9 +16,20 @@ double steady_seconds() noexcept {
       .count();
 }
 
+namespace {
+
+/// Live, the GMM fits of a refinement run beside the segmenter thread (same events: see
+/// StreamParams::async_refinement), so frames never queue behind them.
+SessionOptions with_async_refinement(SessionOptions options) {
+  options.stream.async_refinement = true;
+  return options;
+}
+
+}  // namespace
+
 LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
                          sinks::EventFanout& fanout)
-    : options_(std::move(options)),
+    : options_(with_async_refinement(std::move(options))),
       channels_(skeleton.channels),
       segmenter_(skeleton, options_.stream),
       fanout_(fanout),
