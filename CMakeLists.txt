@@ -45,11 +45,12 @@ mocapseg_warnings(mocapseg_core)
 add_subdirectory(replay)
 add_subdirectory(sinks)
 add_subdirectory(runtime)
+add_subdirectory(drivers)
 
 file(GLOB mocapseg_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/mocapseg/*.cpp)
 add_executable(mocapseg ${mocapseg_cli_sources})
 target_link_libraries(mocapseg PRIVATE mocapseg::core mocapseg::replay mocapseg::sinks mocapseg::runtime
-  CLI11::CLI11)
+  mocapseg::drivers  CLI11::CLI11)
 mocapseg_warnings(mocapseg)
 
 # Where the shared CMU data lives (tests skip when it is absent).

@@ -2,7 +2,7 @@
 # Installs every Debian 12 package mocapseg needs to build, test, fuzz and benchmark. Run as root.
 set -euo pipefail
 packages=(
-  build-essential cmake g++ clang libclang-rt-14-dev
+  build-essential cmake g++ clang libclang-rt-14-dev pkg-config
   libeigen3-dev libboost-dev libusb-1.0-0-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev

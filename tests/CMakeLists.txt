@@ -3,7 +3,7 @@ include(GoogleTest)
 
 file(GLOB mocapseg_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(mocapseg_tests ${mocapseg_test_sources})
-target_link_libraries(mocapseg_tests PRIVATE mocapseg::core mocapseg::replay mocapseg::sinks GTest::gtest GTest::gtest_main)
+target_link_libraries(mocapseg_tests PRIVATE mocapseg::core mocapseg::replay mocapseg::sinks mocapseg::drivers GTest::gtest GTest::gtest_main)
 target_compile_definitions(mocapseg_tests PRIVATE
   MOCAPSEG_DATA_DIR="${MOCAPSEG_DATA_DIR}"
   MOCAPSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "mocapseg/drivers/usb_devices.hpp"
 #include "mocapseg/replay/replay_driver.hpp"
 #include "mocapseg/runtime/live_session.hpp"
 #include "mocapseg/sinks/event_log.hpp"
@@ -313,13 +314,47 @@ struct LatencyCommand {
   }
 };
 
+struct DevicesCommand {
+  std::string usb;
+
+  void add_to(CLI::App& app) {
+    CLI::App* c = app.add_subcommand("devices", "list USB devices libusb sees (capture hardware)");
+    c->add_option("--usb", usb, "only devices with this VID:PID (hexadecimal)");
+    c->callback([this] { run(); });
+  }
+
+  void run() const {
+    std::optional<drivers::UsbId> filter;
+    if (!usb.empty()) {
+      try {
+        filter = drivers::parse_usb_id(usb);
+      } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--usb", e.what());
+      }
+    }
+    const auto devices = drivers::list_usb_devices(filter);
+    if (devices.empty()) {
+      std::cout << "no USB devices found" << (usb.empty() ? "" : " matching " + usb) << '\n';
+      return;
+    }
+    for (const auto& d : devices) {
+      char line[64];
+      std::snprintf(line, sizeof line, "%04x:%04x bus %03d device %03d", d.id.vendor,
+                    d.id.product, d.bus, d.address);
+      std::cout << line << '\n';
+    }
+  }
+};
+
 }  // namespace
 
 void register_live_commands(CLI::App& app) {
   static ReplayCommand replay_command;
   static LatencyCommand latency_command;
+  static DevicesCommand devices_command;
   replay_command.add_to(app);
   latency_command.add_to(app);
+  devices_command.add_to(app);
 }
 
 }  // namespace mocapseg::cli
