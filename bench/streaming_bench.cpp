@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "mocapseg/acclaim.hpp"
+#include "mocapseg/percentile.hpp"
 #include "mocapseg/streaming.hpp"
 
 namespace {
@@ -21,11 +22,6 @@ struct Take {
   mocapseg::Skeleton skeleton;
   mocapseg::Motion motion;
 };
-
-double percentile(std::vector<double> values, double q) {
-  std::sort(values.begin(), values.end());
-  return values[static_cast<std::size_t>(q * static_cast<double>(values.size() - 1))];
-}
 
 void bm_stream_take(benchmark::State& state, const Take* take) {
   const int frames = take->motion.frames();
@@ -46,8 +42,8 @@ void bm_stream_take(benchmark::State& state, const Take* take) {
     for (double ns : push_ns) total_ns += ns;
   }
   const double mean_ns = total_ns / (static_cast<double>(frames) * static_cast<double>(state.iterations()));
-  state.counters["median_ns"] = percentile(push_ns, 0.5);
-  state.counters["p99_ns"] = percentile(push_ns, 0.99);
+  state.counters["median_ns"] = mocapseg::percentile(push_ns, 0.5);
+  state.counters["p99_ns"] = mocapseg::percentile(push_ns, 0.99);
   state.counters["max_ns"] = *std::max_element(push_ns.begin(), push_ns.end());
   state.counters["mean_ns"] = mean_ns;
   state.counters["frames/s"] = 1e9 / mean_ns;

@@ -11,6 +11,7 @@
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/evaluation.hpp"
 #include "mocapseg/features.hpp"
+#include "mocapseg/percentile.hpp"
 #include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
 #include "mocapseg/streaming.hpp"
@@ -227,14 +228,11 @@ struct EvalCommand {
     for (const auto& e : events)
       if (e.value("type", "") == type) delays.push_back(e.at("emitted_at").get<int>() - e.at("frame").get<int>());
     if (delays.empty()) return {{"count", 0}};
-    std::sort(delays.begin(), delays.end());
-    const auto at = [&](double q) {
-      return delays[static_cast<std::size_t>(q * static_cast<double>(delays.size() - 1) + 0.5)];
-    };
-    return {{"count", delays.size()},          {"median_frames", at(0.5)},
-            {"p90_frames", at(0.9)},           {"max_frames", delays.back()},
-            {"median_s", at(0.5) / kCmuFps},   {"p90_s", at(0.9) / kCmuFps},
-            {"max_s", delays.back() / kCmuFps}};
+    const int median = percentile(delays, 0.5), p90 = percentile(delays, 0.9);
+    const int max = *std::max_element(delays.begin(), delays.end());
+    return {{"count", delays.size()},     {"median_frames", median}, {"p90_frames", p90},
+            {"max_frames", max},          {"median_s", median / kCmuFps},
+            {"p90_s", p90 / kCmuFps},     {"max_s", max / kCmuFps}};
   }
 
   void run() const {

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "mocapseg/drivers/usb_devices.hpp"
+#include "mocapseg/percentile.hpp"
 #include "mocapseg/replay/replay_driver.hpp"
 #include "mocapseg/runtime/live_session.hpp"
 #include "mocapseg/sinks/event_log.hpp"
@@ -93,12 +94,6 @@ struct SourceOptions {
     return overflow == "drop-newest" ? OverflowPolicy::drop_newest : OverflowPolicy::drop_oldest;
   }
 };
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  return values[static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5)];
-}
 
 nlohmann::json distribution_us(const std::vector<double>& seconds) {
   std::vector<double> us;

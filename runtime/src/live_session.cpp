@@ -49,7 +49,6 @@ void LiveSession::on_frame(const Frame& frame) noexcept {
   FrameSlot slot;
   slot.number = frame.number;
   slot.handed_over = frame.timestamp;
-  slot.channels = channels_;
   std::copy_n(frame.channels, channels_, slot.values.begin());
   (void)ring_.push(std::move(slot));
   wake_.fetch_add(1, std::memory_order_release);

@@ -21,7 +21,6 @@ struct FrameSlot {
   static constexpr int kMaxChannels = 128;  ///< CMU skeletons have 62
   int number = 0;
   double handed_over = 0;  ///< steady clock, seconds (the driver's Frame::timestamp)
-  int channels = 0;
   std::array<double, kMaxChannels> values{};
 };
 
