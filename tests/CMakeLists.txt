@@ -34,7 +34,10 @@ add_executable(mocapseg_usb_emulated_tests usb_emulated/usb_source_emulated_test
 target_link_libraries(mocapseg_usb_emulated_tests PRIVATE mocapseg::drivers PkgConfig::UMOCKDEV
   GTest::gtest)
 target_compile_definitions(mocapseg_usb_emulated_tests PRIVATE
-  MOCAPSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  MOCAPSEG_DATA_DIR="${MOCAPSEG_DATA_DIR}"
+  MOCAPSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MOCAPSEG_CLI="$<TARGET_FILE:mocapseg>")
+add_dependencies(mocapseg_usb_emulated_tests mocapseg)
 mocapseg_warnings(mocapseg_usb_emulated_tests)
 gtest_discover_tests(mocapseg_usb_emulated_tests DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 300 LABELS "usb;threaded")

@@ -1,8 +1,8 @@
 // Loopback integration tests of `mocapseg live` with real sockets: a sender in the test streams
 // CMU 13_30 (2465 frames, five segments) as Xsens MVN datagrams, or serves it as a NatNet server
-// (handshake, model definitions, frames), at 480 fps: four times the capture rate, which the
-// receiver does not depend on (it stamps frames as they come) and the segmenter keeps up with
-// (about 4000 frames/s; the end line's "dropped" says if it did not). The final segmentation
+// (handshake, model definitions, frames), at the capture rate, 120 fps: a loaded machine (CI
+// runs two tests at once) then still has the segmenter's 30-fold headroom, where 4x real time
+// once lost frames to it. The final segmentation
 // must be replay's of the same frames: the senders stream each CMU bone's world rotation, which
 // the receiver maps back exactly up to float32 precision.
 #include <fcntl.h>
@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_process.hpp"
 #include "data_paths.hpp"
 #include "mocapseg/drivers/mvn_protocol.hpp"
 #include "mocapseg/drivers/natnet_protocol.hpp"
@@ -38,87 +39,12 @@ namespace {
 namespace asio = boost::asio;
 using udp = asio::ip::udp;
 using namespace std::chrono_literals;
+using testing::Cli;
+using testing::last_line;
+using testing::read_file;
 
 constexpr int kFrames = 2465;  // all of 13_30
-constexpr auto kPeriod = std::chrono::microseconds(1'000'000 / 480);
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-nlohmann::json last_line(const std::string& output) {
-  const auto end = output.find_last_not_of('\n');
-  if (end == std::string::npos) return {};
-  const auto start = output.rfind('\n', end);
-  return nlohmann::json::parse(output.substr(start == std::string::npos ? 0 : start + 1, end + 1));
-}
-
-/// `mocapseg ARGS` in the background, stdout and stderr into files.
-class Cli {
- public:
-  explicit Cli(const std::vector<std::string>& args, const std::string& name)
-      : out_(std::filesystem::temp_directory_path() / ("mocapseg_" + name + ".out")),
-        err_(std::filesystem::temp_directory_path() / ("mocapseg_" + name + ".err")) {
-    // Gone before the child starts: a previous run's lines must not be read as this one's.
-    std::filesystem::remove(out_);
-    std::filesystem::remove(err_);
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(out, STDOUT_FILENO);
-      dup2(err, STDERR_FILENO);
-      std::vector<char*> argv{const_cast<char*>(MOCAPSEG_CLI)};
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(MOCAPSEG_CLI, argv.data());
-      _exit(127);
-    }
-  }
-  ~Cli() {
-    if (pid_ > 0 && !exited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-
-  /// The first match of `pattern`'s group 1 on stderr, waiting up to `timeout`.
-  std::string wait_for_stderr(const std::regex& pattern, std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    std::smatch match;
-    while (std::chrono::steady_clock::now() < deadline) {
-      const std::string text = read_file(err_);
-      if (std::regex_search(text, match, pattern)) return match[1];
-      std::this_thread::sleep_for(20ms);
-    }
-    return {};
-  }
-
-  /// Waits for the exit; false if it did not come in time (then it is killed).
-  bool wait(std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) && WEXITSTATUS(status) == 0;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return false;
-  }
-
-  [[nodiscard]] std::string out() const { return read_file(out_); }
-  [[nodiscard]] std::string err() const { return read_file(err_); }
-
- private:
-  std::filesystem::path out_, err_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
-};
+constexpr auto kPeriod = std::chrono::microseconds(1'000'000 / 120);
 
 std::string asf_path() { return testing::data_path("cmu/13.asf"); }
 
@@ -215,12 +141,12 @@ TEST(LiveNetwork, MvnReceiverCountsLossAndGarbageAndGoesOn) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton skeleton = read_asf(asf_path());
   auto poses = take_poses(skeleton);
-  drivers::ReceiverOptions options;
-  options.max_frames = 3;
-  const auto receiver =
-      drivers::make_mvn_receiver(skeleton, drivers::MvnMapping::skeleton, options);
+  const auto receiver = drivers::make_mvn_receiver(skeleton, drivers::MvnMapping::skeleton, {});
   std::vector<int> numbers;
-  receiver->start([&](const Frame& frame) { numbers.push_back(frame.number); });
+  receiver->start([&](const Frame& frame) {
+    numbers.push_back(frame.number);
+    if (numbers.size() == 3) receiver->stop();  // from the callback: asks, the thread ends
+  });
   asio::io_context io;
   udp::socket socket(io, udp::v4());
   const udp::endpoint to(asio::ip::make_address("127.0.0.1"), receiver->local_port());
@@ -228,7 +154,7 @@ TEST(LiveNetwork, MvnReceiverCountsLossAndGarbageAndGoesOn) {
   socket.send_to(asio::buffer(garbage), to);
   for (const std::uint32_t sample : {10u, 13u, 14u})  // 11 and 12 never sent
     for (const auto& d : mvn_sample(poses[sample], sample)) socket.send_to(asio::buffer(d), to);
-  receiver->wait();  // ends by itself after max_frames
+  receiver->wait();
   const SourceStatus status = receiver->status();
   EXPECT_FALSE(status.running);
   EXPECT_EQ(status.frames, 3);
@@ -459,7 +385,6 @@ TEST(LiveNetwork, NatNetMulticastFramesMapBackOntoTheTake) {
   NatNetServer server(skeleton, {4, 1, 0, 0}, true, data_port);
   drivers::ReceiverOptions options;
   options.port = server.port();
-  options.max_frames = 100;  // the first few may go before the group is joined
   const auto receiver = drivers::make_natnet_receiver(skeleton, options);
   const Kinematics kinematics(skeleton);
   JointPositions got(3, kinematics.joints());

@@ -7,6 +7,9 @@
 #include <cstdio>
 #include <string>
 
+#include "cli_process.hpp"
+#include "data_paths.hpp"
+
 namespace mocapseg::drivers {
 namespace {
 
@@ -42,6 +45,29 @@ TEST(UsbDevices, CliSaysClearlyWhenThereAreNoneAndExitsZero) {
   const int status = pclose(pipe);
   EXPECT_EQ(WEXITSTATUS(status), 0);
   EXPECT_EQ(output, "no USB devices found matching ffff:fffe\n");
+}
+
+// With the device absent, `mocapseg live --usb` keeps waiting for it (a device may be plugged in
+// late) until --duration, then ends the take cleanly and says what it waited for.
+TEST(UsbDevices, LiveWithoutTheDeviceWaitsThenEndsSayingWhatItWaitedFor) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();  // the features need a CMU skeleton's bones
+  testing::Cli live({"live", "--usb", "ffff:fffe", "--asf", testing::data_path("cmu/13.asf"),
+                     "--duration", "0.5"},
+                    "usb_absent");
+  ASSERT_TRUE(live.wait(std::chrono::seconds(60))) << live.err();
+  const nlohmann::json end = testing::last_line(live.out());
+  EXPECT_EQ(end["type"], "end") << live.out();
+  EXPECT_EQ(end["frames"], 0);
+  EXPECT_NE(live.err().find("last problem: no device ffff:fffe; waiting for it"), std::string::npos)
+      << live.err();
+}
+
+TEST(UsbDevices, LiveTakesOneSourceOnly) {
+  testing::Cli live({"live", "--usb", "ffff:fffe", "--mvn", "127.0.0.1:0", "--asf",
+                     std::string(MOCAPSEG_SOURCE_DIR) + "/fuzz/corpus/asf/valid_fuzz_skeleton.asf"},
+                    "usb_and_mvn");
+  EXPECT_FALSE(live.wait(std::chrono::seconds(60)));
+  EXPECT_NE(live.err().find("--usb excludes --mvn"), std::string::npos) << live.err();
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 
 #include "data_paths.hpp"
 #include "mocapseg/acclaim.hpp"
+#include "mocapseg/frame_source.hpp"
 #include "mocapseg/runtime/live_session.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 #include "mocapseg/sinks/sidecar.hpp"
@@ -390,7 +391,7 @@ TEST(ViewServer, PageThatNeverReadsIsDroppedWhileTheSegmenterKeepsGoing) {
   session_options.observe_every = 1;
   runtime::LiveSession session(skeleton, session_options, fanout);
   for (int f = 0; f < motion.frames(); ++f)
-    session.on_frame({motion.channels.row(f).data(), f, runtime::steady_seconds()});
+    session.on_frame({motion.channels.row(f).data(), f, steady_seconds()});
   session.finish();
   EXPECT_EQ(session.stats().frames_processed, static_cast<std::uint64_t>(motion.frames()));
 

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -22,6 +23,7 @@
 #include "mocapseg/drivers/network_receiver.hpp"
 #include "mocapseg/drivers/take_trigger.hpp"
 #include "mocapseg/drivers/usb_devices.hpp"
+#include "mocapseg/drivers/usb_source.hpp"
 #include "mocapseg/percentile.hpp"
 #include "mocapseg/replay/replay_driver.hpp"
 #include "mocapseg/runtime/live_session.hpp"
@@ -117,14 +119,16 @@ nlohmann::json distribution_us(const std::vector<double>& seconds) {
           {"max_us", us.empty() ? 0.0 : *std::max_element(us.begin(), us.end())}};
 }
 
-/// Waits for a source to end by itself, or stops it on Ctrl-C or after `seconds` (0: no limit); a
-/// terminal gets a progress line.
-void wait_for(FrameSource& driver, const std::string& label, double seconds = 0) {
+/// Waits for a source to end by itself, or stops it on Ctrl-C, after `seconds` (0: no limit) or
+/// when `should_stop` says so; a terminal gets a progress line.
+void wait_for(FrameSource& driver, const std::string& label, double seconds = 0,
+              const std::function<bool()>& should_stop = {}) {
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<
       std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
   while (driver.status().running) {
-    if (g_interrupted.load() || (seconds > 0 && std::chrono::steady_clock::now() >= deadline))
+    if (g_interrupted.load() || (seconds > 0 && std::chrono::steady_clock::now() >= deadline) ||
+        (should_stop && should_stop()))
       driver.stop();
     if (terminal)
       std::fprintf(stderr, "\r%s: %lld frames", label.c_str(),
@@ -321,9 +325,40 @@ struct ReplayCommand {
   }
 };
 
+/// When a live take ends by itself, whatever the source: after a number of frames, or when none
+/// came for a while after the first (the sender has stopped).
+class EndRules {
+ public:
+  EndRules(std::int64_t max_frames, double idle_seconds)
+      : max_frames_(max_frames), idle_seconds_(idle_seconds) {}
+
+  /// The source's thread, per frame: whether to hand the frame on. At the limit it asks the
+  /// source to stop; frames the source still delivers after that are not handed on.
+  bool admit(FrameSource& source) noexcept {
+    last_frame_.store(steady_seconds(), std::memory_order_relaxed);
+    if (max_frames_ <= 0) return true;
+    const std::int64_t seen = ++seen_;
+    if (seen == max_frames_) source.stop();
+    return seen <= max_frames_;
+  }
+  /// Any thread: no frame for idle_seconds since the last one.
+  [[nodiscard]] bool idle() const noexcept {
+    const double last = last_frame_.load(std::memory_order_relaxed);
+    return idle_seconds_ > 0 && last > 0 && steady_seconds() - last > idle_seconds_;
+  }
+
+ private:
+  std::int64_t max_frames_;
+  double idle_seconds_;
+  std::int64_t seen_ = 0;  // the source's thread only
+  std::atomic<double> last_frame_{0};
+};
+
 /// `mocapseg live`: frames from a capture system instead of a file.
 struct LiveCommand {
-  std::string mvn, natnet, asf, trigger;
+  std::string usb, serial, mvn, natnet, asf, trigger;
+  drivers::UsbSourceOptions usb_options;
+  double reconnect_min = 0.1, reconnect_max = 5;
   std::string mapping = "mvn";
   std::string take = "live";
   std::int64_t frames = 0;
@@ -334,15 +369,18 @@ struct LiveCommand {
 
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand(
-        "live", "segment a live capture (Xsens MVN or OptiTrack NatNet stream); events as they "
-                "happen, the same outputs as replay");
+        "live", "segment a live capture (a USB device, an Xsens MVN or OptiTrack NatNet "
+                "stream); events as they happen, the same outputs as replay");
+    CLI::Option* usb_option = c->add_option(
+        "--usb", usb, "open the USB capture device VID:PID (hexadecimal; docs/usb-protocol.md)");
     CLI::Option* mvn_option =
         c->add_option("--mvn", mvn, "listen for Xsens MVN network streaming on HOST:PORT");
     CLI::Option* natnet_option = c->add_option(
         "--natnet", natnet, "connect to the NatNet server (Motive) at HOST[:command port 1510]");
-    // --usb VID:PID joins this group when the USB driver is wired in.
-    mvn_option->excludes(natnet_option);
-    natnet_option->excludes(mvn_option);
+    for (CLI::Option* one : {usb_option, mvn_option, natnet_option})
+      for (CLI::Option* other : {usb_option, mvn_option, natnet_option})
+        if (one != other) one->excludes(other);
+    add_usb_options(*c);
     c->add_option("--asf", asf, "the actor's ASF skeleton the stream is mapped onto")
         ->required()
         ->check(CLI::ExistingFile);
@@ -367,11 +405,43 @@ struct LiveCommand {
     c->callback([this] { run(); });
   }
 
+  void add_usb_options(CLI::App& c) {
+    c.add_option("--serial", serial, "with --usb: the device with this serial number")
+        ->needs("--usb");
+    c.add_option("--usb-interface", usb_options.interface_number, "with --usb: interface to claim")
+        ->check(CLI::Range(0, 255))->capture_default_str();
+    c.add_option("--usb-endpoint", usb_options.endpoint,
+                 "with --usb: IN endpoint address, e.g. 0x81 (0: the interface's first IN)")
+        ->check(CLI::Range(0, 255))->capture_default_str();
+    c.add_option("--usb-transfers", usb_options.transfers,
+                 "with --usb: asynchronous transfers kept in flight")
+        ->check(CLI::Range(1, 64))->capture_default_str();
+    c.add_option("--usb-transfer-bytes", usb_options.transfer_bytes,
+                 "with --usb: bytes per transfer (0: one packet, rounded up to the endpoint's)")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    c.add_option("--reconnect-min", reconnect_min,
+                 "with --usb: seconds before the first retry after an unplug or a failure")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    c.add_option("--reconnect-max", reconnect_max,
+                 "with --usb: the retry interval doubles up to this many seconds")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+  }
+
   /// The one place a live source is chosen.
-  [[nodiscard]] std::unique_ptr<drivers::NetworkReceiver> open(const Skeleton& skeleton) const {
+  [[nodiscard]] std::unique_ptr<FrameSource> open(const Skeleton& skeleton) {
+    if (!usb.empty()) {
+      try {
+        usb_options.id = drivers::parse_usb_id(usb);
+      } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--usb", e.what());
+      }
+      usb_options.serial = serial;
+      usb_options.reconnect_min = milliseconds(reconnect_min);
+      usb_options.reconnect_max = std::max(usb_options.reconnect_min, milliseconds(reconnect_max));
+      std::cerr << "mocapseg: opening USB device " << usb << " (waits for it if absent)\n";
+      return std::make_unique<drivers::UsbFrameSource>(skeleton, usb_options);
+    }
     drivers::ReceiverOptions options;
-    options.idle_timeout = idle;
-    options.max_frames = frames;
     if (!mvn.empty()) {
       const Endpoint at = parse_endpoint(mvn, "--mvn");
       options.host = at.host;
@@ -392,7 +462,11 @@ struct LiveCommand {
       std::cerr << "mocapseg: connecting to NatNet server " << at.host << ':' << at.port << '\n';
       return drivers::make_natnet_receiver(skeleton, options);
     }
-    throw CLI::ValidationError("live", "give --mvn HOST:PORT or --natnet HOST[:PORT]");
+    throw CLI::ValidationError("live", "give --usb VID:PID, --mvn HOST:PORT or --natnet HOST[:PORT]");
+  }
+
+  static std::chrono::milliseconds milliseconds(double seconds) {
+    return std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000.0 + 0.5));
   }
 
   void run() {
@@ -420,8 +494,11 @@ struct LiveCommand {
             });
         std::cerr << "mocapseg: take triggers on " << at.host << ':' << listener->port() << '\n';
       }
-      source->start([&takes](const Frame& frame) { takes.on_frame(frame); });
-      wait_for(*source, "live", duration);
+      EndRules end_rules(frames, idle);
+      source->start([&](const Frame& frame) {
+        if (end_rules.admit(*source)) takes.on_frame(frame);
+      });
+      wait_for(*source, "live", duration, [&end_rules] { return end_rules.idle(); });
       if (listener) listener->stop();
       takes.end();
       report(*source);
@@ -430,13 +507,12 @@ struct LiveCommand {
     linger(view.get(), outputs.view_linger);
   }
 
-  /// What the network did, and the last problem seen (never fatal for a receiver).
-  static void report(const drivers::NetworkReceiver& source) {
-    const drivers::PacketCounts counts = source.counts();
-    std::cerr << "mocapseg: live: " << source.status().frames << " frames from " << counts.packets
-              << " packets; " << counts.lost << " lost, " << counts.late << " late, "
-              << counts.duplicates << " duplicate, " << counts.rejected << " rejected\n";
-    if (const std::string error = source.status().last_error; !error.empty())
+  /// What the source did, and the last problem seen (never fatal for a live source).
+  static void report(const FrameSource& source) {
+    const SourceStatus status = source.status();
+    std::cerr << "mocapseg: live: " << status.frames << " frames, " << status.dropped
+              << " dropped; " << source.diagnostics() << '\n';
+    if (const std::string error = status.last_error; !error.empty())
       std::cerr << "mocapseg: live: last problem: " << error << '\n';
   }
 };

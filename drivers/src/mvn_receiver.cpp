@@ -31,6 +31,7 @@ class MvnReceiver final : public detail::ReceiverImpl {
     try {
       const udp::endpoint at(asio::ip::make_address(options.host), options.port);
       socket_.open(at.protocol());
+      detail::enlarge_receive_buffer(socket_);
       socket_.bind(at);
     } catch (const std::exception& e) {
       throw std::runtime_error(peer_ + ": cannot listen: " + e.what());

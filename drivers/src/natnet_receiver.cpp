@@ -8,6 +8,7 @@
 #include <array>
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/ip/multicast.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -45,7 +46,9 @@ class NatNetReceiver final : public detail::ReceiverImpl {
         server_(server_endpoint(options)),
         command_(io_, udp::endpoint(server_.protocol(), 0)),
         data_(io_),
-        retry_(io_) {}
+        retry_(io_) {
+    detail::enlarge_receive_buffer(command_);  // unicast frames come back to it
+  }
   ~NatNetReceiver() override { stop(); }
 
   [[nodiscard]] std::uint16_t local_port() const override {
@@ -137,6 +140,7 @@ class NatNetReceiver final : public detail::ReceiverImpl {
     const auto group = asio::ip::make_address_v4(info.multicast_group);
     const udp::endpoint at(asio::ip::address_v4::any(), info.data_port);
     data_.open(at.protocol());
+    detail::enlarge_receive_buffer(data_);
     data_.set_option(udp::socket::reuse_address(true));  // beside other clients on this host
     data_.bind(at);
     // Joined on the interface that reaches the server (loopback for a local Motive).

@@ -25,10 +25,7 @@ ReceiverImpl::ReceiverImpl(Skeleton skeleton, const ReceiverOptions& options,
       mapper_(skeleton_),
       poses_(skeleton_.bones.size()),
       streamed_(skeleton_.bones.size()),
-      channels_(static_cast<std::size_t>(skeleton_.channels)),
-      idle_(io_),
-      idle_timeout_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-          std::chrono::duration<double>(options.idle_timeout))) {}
+      channels_(static_cast<std::size_t>(skeleton_.channels)) {}
 
 ReceiverImpl::~ReceiverImpl() { stop(); }
 
@@ -106,9 +103,7 @@ void ReceiverImpl::set_segment(int id, const float* position, const float* wxyz)
 
 void ReceiverImpl::hand_over() noexcept {
   mapper_.to_channels(poses_, streamed_, channels_.data());
-  const Frame frame{
-      channels_.data(), static_cast<int>(frames_.load()),
-      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count()};
+  const Frame frame{channels_.data(), static_cast<int>(frames_.load()), steady_seconds()};
   try {
     callback_(frame);
   } catch (const std::exception& e) {
@@ -116,19 +111,7 @@ void ReceiverImpl::hand_over() noexcept {
     finish();
     return;
   }
-  const std::int64_t frames = frames_.fetch_add(1) + 1;
-  if (options_.max_frames > 0 && frames >= options_.max_frames) {
-    finish();
-    return;
-  }
-  if (options_.idle_timeout > 0) arm_idle_timer();
-}
-
-void ReceiverImpl::arm_idle_timer() {
-  idle_.expires_after(idle_timeout_);
-  idle_.async_wait([this](const error_code& ec) {
-    if (!ec) finish();
-  });
+  frames_.fetch_add(1);
 }
 
 }  // namespace detail
@@ -142,6 +125,12 @@ void NetworkReceiver::wait() { impl_->wait(); }
 SourceStatus NetworkReceiver::status() const { return impl_->status(); }
 const Skeleton& NetworkReceiver::skeleton() const { return impl_->skeleton(); }
 PacketCounts NetworkReceiver::counts() const { return impl_->counts(); }
+std::string NetworkReceiver::diagnostics() const {
+  const PacketCounts c = counts();
+  return std::to_string(c.packets) + " packets; " + std::to_string(c.lost) + " lost, " +
+         std::to_string(c.late) + " late, " + std::to_string(c.duplicates) + " duplicate, " +
+         std::to_string(c.rejected) + " rejected";
+}
 std::uint16_t NetworkReceiver::local_port() const { return impl_->local_port(); }
 
 }  // namespace mocapseg::drivers

@@ -1,5 +1,5 @@
 // What the MVN and NatNet receivers share: one io_context with its named thread, the FrameSource
-// life cycle (start, stop by posting to the thread, join), the idle timer, and the handover of a
+// life cycle (start, stop by posting to the thread, join), and the handover of a
 // pose: segments -> skeleton bones (SegmentMap) -> AMC channels (PoseMapper) -> callback. A
 // protocol derives, opens its sockets and decodes datagrams; it calls begin_pose / set_segment /
 // hand_over per frame.
@@ -8,8 +8,6 @@
 #include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
-#include <boost/asio/steady_timer.hpp>
-#include <chrono>
 #include <cstdint>
 #include <mutex>
 #include <string>
@@ -28,6 +26,14 @@ using error_code = boost::system::error_code;
 
 /// Largest UDP payload: a datagram never needs more.
 inline constexpr std::size_t kMaxDatagram = 65536;
+
+/// Asks for a 4 MiB socket receive buffer (Linux caps it at net.core.rmem_max): datagrams that
+/// arrive while the io thread is descheduled then wait in the kernel instead of being lost. A
+/// refusal is not an error; the default buffer still works.
+inline void enlarge_receive_buffer(udp::socket& socket) noexcept {
+  error_code ignored;
+  socket.set_option(asio::socket_base::receive_buffer_size(4 << 20), ignored);
+}
 
 class ReceiverImpl {
  public:
@@ -52,7 +58,7 @@ class ReceiverImpl {
   void begin_pose() noexcept;
   /// One streamed segment, in the source's axes; ignored when the map has no bone for it.
   void set_segment(int id, const float* position, const float* wxyz) noexcept;
-  /// Maps the pose onto the channels and calls back; ends the source at max_frames.
+  /// Maps the pose onto the channels and calls back.
   void hand_over() noexcept;
   /// A non-fatal problem, e.g. a rejected datagram: kept as last_error with the peer's name.
   void report(const std::string& problem);
@@ -66,7 +72,6 @@ class ReceiverImpl {
 
  private:
   void run() noexcept;
-  void arm_idle_timer();
 
   Skeleton skeleton_;
   ReceiverOptions options_;
@@ -77,8 +82,6 @@ class ReceiverImpl {
   std::vector<std::uint8_t> streamed_;  // per bone: set this frame
   std::vector<double> channels_;
   FrameSource::Callback callback_;
-  asio::steady_timer idle_;
-  std::chrono::steady_clock::duration idle_timeout_;
 
   std::thread thread_;
   bool started_ = false;  // start() runs once (the caller's thread)

@@ -380,10 +380,13 @@ void UsbSession::completed(libusb_transfer* transfer) noexcept {
 
 void UsbSession::deliver(const libusb_transfer& transfer) {
   const int before_bad = decoder_.counters().last_bad_channels;
+  // Stamped on the host's clock when the transfer completed: the runtime measures latency
+  // against that clock, and a device's clock is neither synchronised with it nor trusted.
+  const double received = steady_seconds();
   decoder_.feed({transfer.buffer, static_cast<std::size_t>(transfer.actual_length)},
-                [this](const UsbFrame& frame) {
+                [this, received](const UsbFrame& frame) {
                   callback_(Frame{frame.channels.data(), static_cast<int>(frame.sequence),
-                                  frame.device_time});
+                                  received});
                   shared_.frames.fetch_add(1, std::memory_order_relaxed);
                 });
   if (decoder_.counters().last_bad_channels != before_bad)
@@ -538,6 +541,15 @@ SourceStatus UsbFrameSource::status() const {
 UsbSourceCounters UsbFrameSource::counters() const {
   const std::lock_guard lock(shared_.mutex);
   return shared_.counters;
+}
+
+std::string UsbFrameSource::diagnostics() const {
+  const UsbSourceCounters c = counters();
+  return std::to_string(c.connections) + " connections; " + std::to_string(c.decoder.bad_crc) +
+         " bad CRC, " + std::to_string(c.decoder.bad_header) + " bad header, " +
+         std::to_string(c.decoder.duplicates) + " duplicate, " + std::to_string(c.decoder.late) +
+         " late, " + std::to_string(c.decoder.garbage_bytes) + " garbage bytes, " +
+         std::to_string(c.transfer_errors) + " transfer errors";
 }
 
 }  // namespace mocapseg::drivers

@@ -3,6 +3,7 @@
 // their own, so the runtime and the core never know where frames come from.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -11,6 +12,13 @@
 #include "mocapseg/streaming.hpp"
 
 namespace mocapseg {
+
+/// Seconds on the steady clock: the timebase of Frame::timestamp from every live source (replay,
+/// USB, network), which the runtime measures latency against. A device's own clock is not it.
+[[nodiscard]] inline double steady_seconds(
+    std::chrono::steady_clock::time_point at = std::chrono::steady_clock::now()) noexcept {
+  return std::chrono::duration<double>(at.time_since_epoch()).count();
+}
 
 struct SourceStatus {
   bool running = false;      ///< the source's thread is producing (or waiting for) frames
@@ -36,6 +44,9 @@ class FrameSource {
   [[nodiscard]] virtual SourceStatus status() const = 0;
   /// The skeleton whose channels every Frame carries.
   [[nodiscard]] virtual const Skeleton& skeleton() const = 0;
+  /// What the source counted beyond status(), as one line for a log ("1200 packets; 0 lost,
+  /// ..."); empty when it has nothing to add.
+  [[nodiscard]] virtual std::string diagnostics() const { return {}; }
 };
 
 }  // namespace mocapseg

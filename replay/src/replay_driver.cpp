@@ -23,10 +23,6 @@ using Clock = std::chrono::steady_clock;
 // not touch thread_, which start() may still be assigning while the thread already runs.
 thread_local const ReplayDriver* replaying = nullptr;
 
-double seconds_since_epoch(Clock::time_point time) {
-  return std::chrono::duration<double>(time.time_since_epoch()).count();
-}
-
 /// Fills in the defaults (fps 0, to -1) and checks the result against the take.
 ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Motion& motion) {
   if (motion.channels.cols() != skeleton.channels)
@@ -164,7 +160,7 @@ void ReplayDriver::play(const Callback& callback) {
         pacing_errors_[index] = std::chrono::duration<double>(now - deadline).count();
         recorded_ = std::max(recorded_, index + 1);
       }
-      callback(Frame{motion_.channels.row(frame).data(), frame, seconds_since_epoch(now)});
+      callback(Frame{motion_.channels.row(frame).data(), frame, steady_seconds(now)});
       frames_sent_.fetch_add(1, std::memory_order_relaxed);
     }
   } while (options_.loop);

@@ -7,14 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "mocapseg/report.hpp"
+#include "mocapseg/frame_source.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 
 namespace mocapseg::runtime {
-
-double steady_seconds() noexcept {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 namespace {
 

@@ -26,6 +26,9 @@
 #include <vector>
 
 #include "../../fuzz/fuzz_skeleton.hpp"
+#include "../cli_process.hpp"
+#include "../data_paths.hpp"
+#include "mocapseg/acclaim.hpp"
 #include "mocapseg/drivers/usb_protocol.hpp"
 #include "mocapseg/drivers/usb_source.hpp"
 
@@ -200,6 +203,7 @@ struct Collected {
   std::vector<int> numbers;
   std::vector<std::vector<double>> channels;
   std::vector<double> timestamps;
+  double started = steady_seconds();
 
   FrameSource::Callback callback() {
     return [this](const Frame& frame) {
@@ -216,7 +220,12 @@ struct Collected {
       EXPECT_EQ(numbers[i], static_cast<int>(sequences[i]));
       const std::vector<float> sent = pose(sequences[i]);
       EXPECT_EQ(channels[i], std::vector<double>(sent.begin(), sent.end()));
-      EXPECT_DOUBLE_EQ(timestamps[i], 8333e-6 * sequences[i]);
+      // The host's clock at the transfer's completion: between start and now, in order.
+      EXPECT_GE(timestamps[i], started);
+      EXPECT_LE(timestamps[i], steady_seconds());
+      if (i > 0) {
+        EXPECT_GE(timestamps[i], timestamps[i - 1]);
+      }
     }
   }
 };
@@ -349,6 +358,50 @@ TEST(UsbEmulated, WaitsForAnAbsentDeviceAndOpensItWhenItArrives) {
   EXPECT_TRUE(source.status().connected);
   source.stop();
   collected.expect_poses({42});
+}
+
+// `mocapseg live --usb` end to end: the emulated device sends all of CMU 13_30 (2465 frames),
+// and the live run ends with the segmentation `mocapseg replay` gives the same take. The
+// channels go over USB as float32, which moves the features by less than 1e-5.
+TEST(UsbEmulated, LiveUsbEndsWithReplaysSegmentation) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string asf = testing::data_path("cmu/13.asf");
+  const std::string amc = testing::data_path("cmu/13_30.amc");
+  const Skeleton take_skeleton = read_asf(asf);
+  const Motion motion = read_amc(amc, take_skeleton);
+  Testbed testbed;
+  DeviceScript script;
+  std::vector<float> channels(static_cast<std::size_t>(take_skeleton.channels));
+  std::vector<std::uint8_t> bytes;
+  for (int f = 0; f < motion.frames(); ++f) {
+    for (std::size_t c = 0; c < channels.size(); ++c)
+      channels[c] = static_cast<float>(motion.channels(f, static_cast<Eigen::Index>(c)));
+    bytes.clear();
+    encode_usb_frame(static_cast<std::uint32_t>(f), 8333ull * static_cast<std::uint64_t>(f),
+                     channels, bytes);
+    script.send(bytes);
+  }
+  testbed.plug(script, testbed.capture_path("13_30.pcap"));
+
+  const std::chrono::seconds timeout(300);  // a bound for a loaded machine, not a timing claim
+  testing::Cli replay({"replay", "--speed", "max", "--asf", asf, "--amc", amc}, "usb_replay");
+  ASSERT_TRUE(replay.wait(timeout)) << replay.err();
+  // Blocking on a full ring, so the result cannot depend on how fast umockdev replays.
+  testing::Cli live({"live", "--usb", "1209:0001", "--asf", asf, "--usb-transfers",
+                     std::to_string(kTransfers), "--usb-transfer-bytes",
+                     std::to_string(kTransferBytes), "--overflow", "block", "--frames",
+                     std::to_string(motion.frames()), "--duration", "240"},
+                    "usb_live");
+  ASSERT_TRUE(live.wait(timeout)) << live.err();
+
+  const nlohmann::json streamed = testing::last_line(live.out());
+  const nlohmann::json replayed = testing::last_line(replay.out());
+  ASSERT_EQ(streamed["type"], "end") << live.out();
+  EXPECT_EQ(streamed["frames"], motion.frames());
+  EXPECT_EQ(streamed["dropped"], 0);
+  ASSERT_GE(replayed["segments"].size(), 5u);  // boundaries worth comparing
+  EXPECT_EQ(streamed["segments"], replayed["segments"]);
+  EXPECT_NE(live.err().find("1 connections; 0 bad CRC"), std::string::npos) << live.err();
 }
 
 }  // namespace

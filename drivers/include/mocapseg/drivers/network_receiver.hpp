@@ -26,10 +26,6 @@ struct ReceiverOptions {
   /// address and command port.
   std::string host = "127.0.0.1";
   std::uint16_t port = 0;
-  /// No frame for this long after the first one ends the source by itself (seconds; 0 = never):
-  /// the sender has stopped.
-  double idle_timeout = 0;
-  std::int64_t max_frames = 0;  ///< the source ends after this many frames (0 = no limit)
 };
 
 /// What a receiver has seen besides frames (status().dropped is `lost`).
@@ -63,6 +59,8 @@ class NetworkReceiver final : public FrameSource {
   [[nodiscard]] const Skeleton& skeleton() const override;
 
   [[nodiscard]] PacketCounts counts() const;
+  /// counts() as one line: "N packets; L lost, T late, D duplicate, R rejected".
+  [[nodiscard]] std::string diagnostics() const override;
   /// The local UDP port frames arrive on (MVN: the one bound, useful with port 0).
   [[nodiscard]] std::uint16_t local_port() const;
 

@@ -66,8 +66,8 @@ class UsbFrameSource final : public FrameSource {
   UsbFrameSource& operator=(const UsbFrameSource&) = delete;
 
   /// Starts the event thread; frames carry the channels of skeleton() (valid during the call),
-  /// Frame::number = the packet's sequence number, Frame::timestamp = the device clock in
-  /// seconds. Returns at once whether or not the device is there. An exception from the
+  /// Frame::number = the packet's sequence number, Frame::timestamp = steady_seconds() when its
+  /// transfer completed (the device's clock, in the packet, is not the host's). Returns at once whether or not the device is there. An exception from the
   /// callback, or libusb failing to start, ends the thread and is reported by status().
   /// Throws std::logic_error when already running.
   void start(Callback callback) override;
@@ -79,6 +79,8 @@ class UsbFrameSource final : public FrameSource {
 
   [[nodiscard]] SourceStatus status() const override;
   [[nodiscard]] UsbSourceCounters counters() const;
+  /// The counters as one line: connections, bad CRC, bad header, duplicate, late, garbage bytes.
+  [[nodiscard]] std::string diagnostics() const override;
   [[nodiscard]] const Skeleton& skeleton() const override { return skeleton_; }
   [[nodiscard]] const UsbSourceOptions& options() const { return options_; }
 

@@ -93,7 +93,4 @@ class LiveSession {
   std::atomic<std::uint64_t> published_{0};
 };
 
-/// Seconds on the steady clock, the timebase of Frame::timestamp for live drivers.
-[[nodiscard]] double steady_seconds() noexcept;
-
 }  // namespace mocapseg::runtime
