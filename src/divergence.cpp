@@ -70,29 +70,4 @@ Eigen::VectorXd divergence_score(const TakeFeatures& features, const DivergenceP
   return score;
 }
 
-std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
-                                   int min_separation, int max_half_width) {
-  const auto n = static_cast<int>(score.size());
-  std::vector<int> peaks;
-  for (int t = 1; t + 1 < n; ++t)
-    if (score[t] >= threshold && score[t] > score[t - 1] && score[t] >= score[t + 1])
-      peaks.push_back(t);
-  std::stable_sort(peaks.begin(), peaks.end(), [&](int a, int b) { return score[a] > score[b]; });
-  std::vector<Candidate> kept;
-  for (int peak : peaks) {
-    const bool too_close = std::any_of(kept.begin(), kept.end(), [&](const Candidate& c) {
-      return std::abs(c.frame - peak) < min_separation;
-    });
-    if (too_close) continue;
-    const double half = 0.5 * score[peak];
-    int first = peak, last = peak;
-    while (first > 0 && peak - first < max_half_width && score[first - 1] >= half) --first;
-    while (last + 1 < n && last - peak < max_half_width && score[last + 1] >= half) ++last;
-    kept.push_back({peak, {first, last}});
-  }
-  std::sort(kept.begin(), kept.end(),
-            [](const Candidate& a, const Candidate& b) { return a.frame < b.frame; });
-  return kept;
-}
-
 }  // namespace mocapseg

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "mocapseg/score_peaks.hpp"
+
 namespace mocapseg {
 
 Method parse_method(const std::string& name) {

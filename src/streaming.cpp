@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <future>
+#include <stdexcept>
 
 #include "mocapseg/refine.hpp"
 #include "mocapseg/verify.hpp"
@@ -95,8 +96,29 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::finish() {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+
+const StreamParams& streamable(const StreamParams& params) {
+  const Method method = params.segmenter.method;
+  if (method != Method::paper && method != Method::recurrence)
+    throw std::invalid_argument("streaming: method '" + to_string(method) +
+                                "' has no streaming form (paper or recurrence)");
+  return params;
+}
+
+bool uses_recurrence_peaks(const StreamParams& params) {
+  return params.segmenter.method == Method::recurrence;
+}
+
+/// The recurrence score serves the recurrence detector and the boundary test (min_novelty).
+bool needs_recurrence_score(const StreamParams& params) {
+  return uses_recurrence_peaks(params) || params.segmenter.verify.min_novelty > 0;
+}
+
+}  // namespace
+
 StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params)
-    : params_(params),
+    : params_(streamable(params)),
       kinematics_(skeleton),
       extractor_(skeleton),
       positions_(3, kinematics_.joints()),
@@ -106,7 +128,9 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamPar
       distance_channel_(params_),
       recurrence_(params.segmenter.recurrence),
       novelty_curve_(params.segmenter.recurrence.step),
-      novelty_(static_cast<std::size_t>(params.history)) {
+      novelty_(static_cast<std::size_t>(params.history)),
+      peaks_(params.segmenter.recurrence.threshold, params.segmenter.coarse.min_segment,
+             params.segmenter.recurrence.pending) {
   events_.reserve(16);
   changes_.reserve(256);
 }
@@ -119,24 +143,31 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
   angle_history_.push_back(angles_row_);
   distance_history_.push_back(distances_row_);
   ++frames_;
-  if (params_.segmenter.verify.min_novelty > 0) {
+  if (needs_recurrence_score(params_)) {
     if (const auto score = recurrence_.push(angles_row_, distances_row_))
-      novelty_curve_.add(*score, [this](double value) { novelty_.push_back(value); });
+      novelty_curve_.add(*score, [this](double value) { on_score(value); });
   }
-  if (const auto c = angle_channel_.push(angles_row_)) add_candidate(*c, true);
-  if (const auto c = distance_channel_.push(distances_row_)) add_candidate(*c, false);
+  if (!uses_recurrence_peaks(params_)) {
+    if (const auto c = angle_channel_.push(angles_row_)) add_candidate(*c, true);
+    if (const auto c = distance_channel_.push(distances_row_)) add_candidate(*c, false);
+  }
   refine_ready(false);
   return events_;
 }
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   events_.clear();
-  if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
-  if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
-  if (params_.segmenter.verify.min_novelty > 0) {
-    const auto append = [this](double value) { novelty_.push_back(value); };
+  if (!uses_recurrence_peaks(params_)) {
+    if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
+    if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
+  }
+  if (needs_recurrence_score(params_)) {
+    const auto append = [this](double value) { on_score(value); };
     for (const auto& score : recurrence_.finish()) novelty_curve_.add(score, append);
     novelty_curve_.finish(frames_, append);
+    if (uses_recurrence_peaks(params_)) {
+      if (const auto update = peaks_.finish()) add_peak(*update);
+    }
   }
   retract_near_end();
   refine_ready(true);
@@ -189,13 +220,7 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
   }
   slot(*target) = candidate;
   target->last_update = frames_ - 1;
-  if (target->angle && target->distance) {
-    target->pending = paired_region(*target->angle, *target->distance);
-  } else {
-    const Candidate& only = target->angle ? *target->angle : *target->distance;
-    target->pending = {only.window, only.frame, target->angle.has_value(), target->distance.has_value()};
-  }
-  target->pending.frames.end = std::min(target->pending.frames.end, frames_ - 1);
+  set_pending(*target);
   std::sort(changes_.begin(), changes_.end(), [](const Change& a, const Change& b) {
     return (a.refined ? a.frame : a.pending.provisional) < (b.refined ? b.frame : b.pending.provisional);
   });
@@ -203,6 +228,42 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
     for (const Change& c : changes_)
       if (c.id == next_id_ - 1) emit(EventType::provisional, c, c.pending.provisional);
   }
+}
+
+void StreamingSegmenter::set_pending(Change& change) {
+  if (change.angle && change.distance) {
+    change.pending = paired_region(*change.angle, *change.distance);
+  } else {
+    const Candidate& only = change.angle ? *change.angle : *change.distance;
+    change.pending = {only.window, only.frame, change.angle.has_value(), change.distance.has_value()};
+  }
+  change.pending.frames.end = std::min(change.pending.frames.end, frames_ - 1);
+}
+
+void StreamingSegmenter::on_score(double value) {
+  novelty_.push_back(value);
+  if (!uses_recurrence_peaks(params_)) return;
+  if (const auto update = peaks_.push(value)) add_peak(*update);
+}
+
+void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
+  // Peaks come in frame order, at least min_segment apart, one open at a time: the open one is
+  // the newest change, so it is the last (refinement moves an older one by at most `pending`).
+  if (update.fresh) {
+    Change change;
+    change.id = next_id_++;
+    changes_.push_back(change);
+  }
+  if (changes_.empty()) return;
+  Change& change = changes_.back();
+  if (change.refined || change.job.valid()) return;  // decided: cannot happen for an open peak
+  // One score over both feature sets: the peak stands for both (its pending region is its
+  // window, as offline's build_fused_regions makes it).
+  change.angle = change.distance = update.candidate;
+  change.final = update.final;
+  change.last_update = frames_ - 1;
+  set_pending(change);
+  if (update.fresh) emit(EventType::provisional, change, change.pending.provisional);
 }
 
 int StreamingSegmenter::confidence_start_before(std::size_t index) const {
@@ -221,8 +282,11 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     const int right_length = right_end - change.pending.frames.end;
     // The take's first frame bounds the first region: it cannot grow, so it need not.
     const bool left_ready = left_length >= params_.min_side || confidence_start_before(k) == 0;
-    const bool stable = now - change.last_update >= params_.stable_frames && left_ready &&
-                        right_length >= params_.min_side;
+    // A score peak is settled once final; the paper's cuts once none joined for S frames.
+    const bool settled = uses_recurrence_peaks(params_)
+                             ? change.final
+                             : now - change.last_update >= params_.stable_frames;
+    const bool stable = settled && left_ready && right_length >= params_.min_side;
     if (!stable && !at_end) continue;
     refine(change, right_end);
   }

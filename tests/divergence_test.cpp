@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mocapseg/score_peaks.hpp"
 #include "synthetic_features.hpp"
 
 namespace mocapseg {

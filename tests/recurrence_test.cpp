@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "mocapseg/divergence.hpp"
+#include "mocapseg/score_peaks.hpp"
 #include "synthetic_features.hpp"
 
 namespace mocapseg {

@@ -14,6 +14,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// GCC inlines these deletes where it sees a `new` and, taking that for the library's, warns that
+// free() does not match it; here both sides are this file's malloc-based replacements.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -25,7 +29,15 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace mocapseg {
 namespace {
 
-TEST(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
+class StreamingAllocation : public ::testing::TestWithParam<Method> {};
+
+INSTANTIATE_TEST_SUITE_P(Detectors, StreamingAllocation,
+                         ::testing::Values(Method::paper, Method::recurrence),
+                         [](const ::testing::TestParamInfo<Method>& param) {
+                           return to_string(param.param);
+                         });
+
+TEST_P(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const long counted = g_allocations.load();
   int* volatile probe = new int(1);  // volatile: the allocation cannot be elided
@@ -33,7 +45,9 @@ TEST(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
   ASSERT_EQ(g_allocations.load(), counted + 1);
   const Skeleton skeleton = read_asf(testing::data_path("cmu/14.asf"));
   const Motion motion = read_amc(testing::data_path("cmu/14_14.amc"), skeleton);
-  StreamingSegmenter segmenter(skeleton, StreamParams{});
+  StreamParams params;
+  params.segmenter.method = GetParam();
+  StreamingSegmenter segmenter(skeleton, params);
   const int warm_up = 1200;
   long quiet_frames = 0, allocations_in_quiet_frames = 0;
   for (int t = 0; t < motion.frames(); ++t) {

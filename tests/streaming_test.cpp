@@ -24,19 +24,28 @@ std::vector<BoundaryEvent> stream_take(const Skeleton& skeleton, const Motion& m
   return events;
 }
 
-class StreamingOnTake : public ::testing::Test {
+/// Each streaming detector (the paper's, recurrence) on CMU 13_30.
+class StreamingOnTake : public ::testing::TestWithParam<Method> {
  protected:
   void SetUp() override {
     MOCAPSEG_REQUIRE_SHARED_DATA();
     skeleton_ = read_asf(testing::data_path("cmu/13.asf"));
     motion_ = read_amc(testing::data_path("cmu/13_30.amc"), skeleton_);
+    params_.segmenter.method = GetParam();
   }
   Skeleton skeleton_;
   Motion motion_;
+  StreamParams params_;
 };
 
-TEST_F(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNotReused) {
-  StreamingSegmenter segmenter(skeleton_, StreamParams{});
+INSTANTIATE_TEST_SUITE_P(Detectors, StreamingOnTake,
+                         ::testing::Values(Method::paper, Method::recurrence),
+                         [](const ::testing::TestParamInfo<Method>& param) {
+                           return to_string(param.param);
+                         });
+
+TEST_P(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNotReused) {
+  StreamingSegmenter segmenter(skeleton_, params_);
   const auto events = stream_take(skeleton_, motion_, segmenter);
   std::set<int> provisional, decided;
   int last_emitted = 0;
@@ -56,8 +65,8 @@ TEST_F(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNot
   EXPECT_EQ(decided, provisional);  // the end flushes every pending boundary
 }
 
-TEST_F(StreamingOnTake, SegmentsCoverTheTakeAndMatchRefinedEvents) {
-  StreamingSegmenter segmenter(skeleton_, StreamParams{});
+TEST_P(StreamingOnTake, SegmentsCoverTheTakeAndMatchRefinedEvents) {
+  StreamingSegmenter segmenter(skeleton_, params_);
   const auto events = stream_take(skeleton_, motion_, segmenter);
   std::vector<int> refined;
   for (const BoundaryEvent& e : events)
@@ -69,8 +78,8 @@ TEST_F(StreamingOnTake, SegmentsCoverTheTakeAndMatchRefinedEvents) {
   EXPECT_EQ(segments.back().end, motion_.frames() - 1);
 }
 
-TEST_F(StreamingOnTake, SameInputGivesIdenticalEvents) {
-  StreamingSegmenter first(skeleton_, StreamParams{}), second(skeleton_, StreamParams{});
+TEST_P(StreamingOnTake, SameInputGivesIdenticalEvents) {
+  StreamingSegmenter first(skeleton_, params_), second(skeleton_, params_);
   const auto a = stream_take(skeleton_, motion_, first);
   const auto b = stream_take(skeleton_, motion_, second);
   ASSERT_EQ(a.size(), b.size());
@@ -79,6 +88,36 @@ TEST_F(StreamingOnTake, SameInputGivesIdenticalEvents) {
     EXPECT_EQ(a[i].id, b[i].id);
     EXPECT_EQ(a[i].frame, b[i].frame);
     EXPECT_EQ(a[i].emitted_at, b[i].emitted_at);
+  }
+}
+
+// Offline is the stream run to its end: the recurrence stream decides exactly the pending regions
+// (score peaks and their windows) that the offline segmenter builds from the same score.
+TEST(StreamingRecurrence, DecidesTheOfflineCandidates) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
+  StreamParams params;
+  params.segmenter.method = Method::recurrence;
+  StreamingSegmenter segmenter(skeleton, params);
+  std::vector<Interval> decided;
+  for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter))
+    if (e.type == EventType::refined || e.type == EventType::retracted) decided.push_back(e.pending);
+  std::sort(decided.begin(), decided.end(),
+            [](const Interval& a, const Interval& b) { return a.start < b.start; });
+  std::vector<Interval> offline;
+  for (const Candidate& c : segment_take(compute_features(skeleton, motion), params.segmenter)
+                                .angle_candidates)
+    offline.push_back(c.window);
+  ASSERT_GE(offline.size(), 4u);
+  EXPECT_EQ(decided, offline);
+}
+
+TEST(StreamingRecurrence, MethodsWithoutAStreamingFormAreRefused) {
+  StreamParams params;
+  for (const Method method : {Method::divergence, Method::pca, Method::ppca}) {
+    params.segmenter.method = method;
+    EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument) << to_string(method);
   }
 }
 

@@ -34,11 +34,4 @@ struct DivergenceParams {
 [[nodiscard]] Eigen::VectorXd divergence_score(const TakeFeatures& features,
                                                const DivergenceParams& params);
 
-/// Candidates at the score's peaks above threshold, strongest first, none closer than
-/// `min_separation` frames to a stronger one; each window spans the frames around its peak where
-/// the score stays above half the peak (at most W either side).
-[[nodiscard]] std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
-                                                 int min_separation, int max_half_width);
-
-
 }  // namespace mocapseg

@@ -1,9 +1,14 @@
 // The streaming segmenter: frames arrive one at a time; push() returns the boundary events each
-// frame causes. Online counterparts of the offline steps, each with a fixed delay:
+// frame causes. Online counterparts of the offline steps, each with a fixed delay. The paper's
+// detector (Method::paper):
 //   features (0) -> sliding-window PPCA projection (0) -> Gaussian smoothing (3 sigma frames)
 //   -> normalisation to [0, 180] over the PPCA window (0) -> extrema (1 frame, more with
 //   hysteresis) -> run test and cut merge (RunWalker, CutMerger: shared with offline)
-//   -> pairing of the two feature sets into pending regions -> provisional event;
+//   -> pairing of the two feature sets into pending regions -> provisional event.
+// The recurrence detector (Method::recurrence), the same classes as offline:
+//   features (0) -> RecurrenceDetector (`after` frames) -> score curve -> ScorePeakPicker
+//   (provisional at once, final min_segment - 1 frames later) -> one pending region per peak.
+// Then, for both:
 //   refinement (refine_one and the GMM code, shared with offline) once both confidence regions
 //   around a pending region are stable -> refined or retracted event.
 #pragma once
@@ -20,6 +25,7 @@
 #include "mocapseg/online_filters.hpp"
 #include "mocapseg/recurrence.hpp"
 #include "mocapseg/ring_buffer.hpp"
+#include "mocapseg/score_peaks.hpp"
 #include "mocapseg/segmenter.hpp"
 #include "mocapseg/sliding_moments.hpp"
 
@@ -82,6 +88,7 @@ struct CcfPoint {
 
 class StreamingSegmenter {
  public:
+  /// Throws std::invalid_argument for a method without a streaming form (divergence, pca, ppca).
   StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params);
 
   /// Consumes one frame; returns the events it caused (valid until the next call).
@@ -136,6 +143,7 @@ class StreamingSegmenter {
     PendingRegion pending;
     std::optional<Candidate> angle, distance;
     int last_update = 0;  ///< frame at which a candidate last joined this change
+    bool final = false;   ///< its candidate cannot change any more (a score peak made final)
     bool refined = false;
     int frame = 0;        ///< refined boundary
     /// A refinement under way: its outcome (the refined frame, or nothing to retract) takes
@@ -145,6 +153,12 @@ class StreamingSegmenter {
   };
 
   void add_candidate(const Candidate& candidate, bool from_angle);
+  /// A score peak (recurrence): a new change, or the newest one moved or made final.
+  void add_peak(const ScorePeakPicker::Update& update);
+  void set_pending(Change& change);
+  /// One value of the recurrence score curve (per frame, in order): kept for the boundary test
+  /// and, with the recurrence detector, fed to the peak picker.
+  void on_score(double value);
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
   void apply_refinements(bool all);
@@ -169,6 +183,7 @@ class StreamingSegmenter {
   RecurrenceDetector recurrence_;
   ScoreCurveBuilder novelty_curve_;
   RingBuffer<double> novelty_;
+  ScorePeakPicker peaks_;
   std::vector<Change> changes_;  // in frame order; refined ones stay for segments()
   std::vector<BoundaryEvent> events_;
   int frames_ = 0;

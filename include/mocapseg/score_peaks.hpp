@@ -1,0 +1,66 @@
+// Peaks of a detector's score curve as candidates, for the scale-free detectors (recurrence,
+// divergence). One streaming picker serves offline (score_peaks runs it over the whole curve)
+// and the streaming segmenter, so both find the same peaks.
+//
+// A frame is a peak when its score reaches the threshold and is the highest within
+// `min_separation` frames either side (of equal values the earlier wins): non-maximum suppression
+// with a fixed radius, which needs only a bounded look-ahead. Its candidate window spans the
+// frames around it where the score stays at or above half the peak, at most `max_half_width`
+// either side (and less than `min_separation`): the pending region that refinement may move the
+// boundary in.
+//
+// Online, a peak is reported as soon as it is a candidate: the first value above the threshold
+// that is higher than the `min_separation - 1` values before it. It moves while a higher value
+// comes within `min_separation` frames, and becomes final `max(min_separation - 1,
+// max_half_width)` frames after its frame, when nothing can displace it and its window is known.
+#pragma once
+
+#include <Eigen/Dense>
+#include <optional>
+#include <vector>
+
+#include "mocapseg/coarse.hpp"
+#include "mocapseg/ring_buffer.hpp"
+
+namespace mocapseg {
+
+class ScorePeakPicker {
+ public:
+  /// What a pushed value did to the current peak.
+  struct Update {
+    Candidate candidate;  ///< the peak as known now (its window clipped to the values seen)
+    bool fresh = false;   ///< a new peak (else the current one moved or became final)
+    bool final = false;   ///< it will not change again
+  };
+
+  /// A min_separation below 2 counts as 2: a peak needs a frame after it to show it is one.
+  /// Throws std::invalid_argument for max_half_width < 0.
+  ScorePeakPicker(double threshold, int min_separation, int max_half_width);
+
+  /// The score of frame `frames()`; fixed capacity, no allocation.
+  [[nodiscard]] std::optional<Update> push(double value);
+  /// End of the curve: the current peak, final, if one is open. (The curve's last frame is
+  /// never a peak: nothing after it shows that it is one.)
+  [[nodiscard]] std::optional<Update> finish();
+
+  [[nodiscard]] int frames() const { return frames_; }
+  /// Frames after a peak's frame at which it becomes final.
+  [[nodiscard]] int delay() const { return delay_; }
+
+ private:
+  [[nodiscard]] double at(int frame) const { return values_.at_absolute(static_cast<std::size_t>(frame)); }
+  [[nodiscard]] bool beats_the_values_before(int frame) const;
+  [[nodiscard]] Candidate candidate(int peak, int last_known) const;
+
+  double threshold_;
+  int min_separation_, max_half_width_, delay_;
+  RingBuffer<double> values_;
+  int frames_ = 0;
+  int peak_ = -1;  // the open peak's frame; -1 when none is open
+};
+
+/// Offline: the picker run over the whole curve; the candidates in frame order.
+[[nodiscard]] std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
+                                                 int min_separation, int max_half_width);
+
+}  // namespace mocapseg

@@ -1,0 +1,96 @@
+// ScorePeakPicker: the peaks it makes final are exactly those of the definition (non-maximum
+// suppression with a fixed radius: at least the threshold, higher than every value up to
+// min_separation - 1 frames before, at least every value as far after), reported online in order.
+#include "mocapseg/score_peaks.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace mocapseg {
+namespace {
+
+/// The definition, by brute force over the whole curve.
+std::vector<Candidate> peaks_by_definition(const Eigen::VectorXd& score, double threshold,
+                                           int separation, int half_width) {
+  const auto n = static_cast<int>(score.size());
+  half_width = std::min(half_width, separation - 1);
+  std::vector<Candidate> peaks;
+  for (int t = 1; t + 1 < n; ++t) {
+    bool peak = score[t] >= threshold;
+    for (int u = std::max(0, t - separation + 1); peak && u < t; ++u) peak = score[u] < score[t];
+    for (int u = t + 1; peak && u < std::min(n, t + separation); ++u) peak = score[u] <= score[t];
+    if (!peak) continue;
+    int first = t, last = t;
+    while (first > 0 && t - first < half_width && score[first - 1] >= 0.5 * score[t]) --first;
+    while (last + 1 < n && last - t < half_width && score[last + 1] >= 0.5 * score[t]) ++last;
+    peaks.push_back({t, {first, last}});
+  }
+  return peaks;
+}
+
+/// A bumpy curve: smoothed noise with bumps of random height, plateaus (rounded values) and ties.
+Eigen::VectorXd bumpy_curve(std::uint32_t seed, int frames) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  Eigen::VectorXd curve(frames);
+  double level = 0, velocity = 0;
+  for (int t = 0; t < frames; ++t) {
+    velocity = 0.9 * velocity + 0.2 * (uniform(random) - 0.5);
+    level = std::max(0.0, level + velocity);
+    curve[t] = std::round(level * 8) / 8;
+  }
+  return curve;
+}
+
+TEST(ScorePeaks, OfflinePeaksAreTheDefinitionsOnRandomCurves) {
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    const Eigen::VectorXd curve = bumpy_curve(seed, 3000);
+    ASSERT_GE(peaks_by_definition(curve, 1.0, 30, 60).size(), 3u) << "seed " << seed;
+    for (const int separation : {2, 30, 180})
+      EXPECT_EQ(score_peaks(curve, 1.0, separation, 60),
+                peaks_by_definition(curve, 1.0, separation, 60))
+          << "seed " << seed << ", separation " << separation;
+  }
+}
+
+TEST(ScorePeaks, OnlineAPeakIsFreshThenMovesThenFinalAtItsDelay) {
+  ScorePeakPicker picker(2.0, 10, 3);
+  EXPECT_EQ(picker.delay(), 9);
+  const std::vector<double> curve = {0, 1, 2.5, 3, 2, 1, 0, 0, 2.8, 0, 0, 0, 0, 0};
+  std::vector<std::pair<int, ScorePeakPicker::Update>> updates;
+  for (std::size_t t = 0; t < curve.size(); ++t)
+    if (const auto update = picker.push(curve[t])) updates.emplace_back(static_cast<int>(t), *update);
+  ASSERT_EQ(updates.size(), 3u);
+  EXPECT_EQ(updates[0].first, 2);  // above the threshold, higher than all before: reported at once
+  EXPECT_TRUE(updates[0].second.fresh);
+  EXPECT_EQ(updates[1].first, 3);  // a higher value moves it
+  EXPECT_FALSE(updates[1].second.fresh);
+  EXPECT_EQ(updates[1].second.candidate.frame, 3);
+  EXPECT_FALSE(updates[1].second.final);
+  EXPECT_EQ(updates[2].first, 12);  // 8 (2.8) is lower and within 10 frames: suppressed
+  EXPECT_TRUE(updates[2].second.final);
+  // Half of 3 is 1.5: frames 2..4 stay above it (the window's at most 3 either side).
+  EXPECT_EQ(updates[2].second.candidate, (Candidate{3, {2, 4}}));
+  EXPECT_FALSE(picker.finish());
+}
+
+TEST(ScorePeaks, OfEqualValuesTheEarlierWinsAndTheLastFrameIsNoPeak) {
+  Eigen::VectorXd ties(9);
+  ties << 0, 3, 0, 3, 0, 0, 0, 0, 0;
+  EXPECT_EQ(score_peaks(ties, 1.0, 4, 0), (std::vector<Candidate>{{1, {1, 1}}}));
+  Eigen::VectorXd rising(5);
+  rising << 0, 1, 2, 3, 4;
+  EXPECT_TRUE(score_peaks(rising, 1.0, 10, 2).empty());
+  Eigen::VectorXd low(5);
+  low << 0, 0.5, 0.9, 0.5, 0;
+  EXPECT_TRUE(score_peaks(low, 1.0, 10, 2).empty());
+}
+
+TEST(ScorePeaks, ASeparationBelowTwoCountsAsTwoAndANegativeWindowIsRefused) {
+  EXPECT_EQ(ScorePeakPicker(1.0, 0, 0).delay(), 1);
+  EXPECT_THROW(ScorePeakPicker(1.0, 10, -1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mocapseg
