@@ -1,47 +1,19 @@
 #include "mocapseg/divergence.hpp"
 
 #include <algorithm>
-#include <numeric>
+#include <stdexcept>
 
 namespace mocapseg {
 
 namespace {
 
-/// Prefix sums of rows and of their outer products, so any window's moments cost O(d^2).
-/// Rows are shifted by the first row first: the sums then stay small and cancel less.
-class PrefixMoments {
- public:
-  explicit PrefixMoments(const FeatureMatrix& rows) : shift_(rows.row(0).transpose()) {
-    const auto n = rows.rows();
-    sum_.assign(static_cast<std::size_t>(n + 1), Vector12::Zero());
-    outer_.assign(static_cast<std::size_t>(n + 1), Matrix12::Zero());
-    for (Eigen::Index t = 0; t < n; ++t) {
-      const Vector12 x = rows.row(t).transpose() - shift_;
-      const auto k = static_cast<std::size_t>(t);
-      sum_[k + 1] = sum_[k] + x;
-      outer_[k + 1] = outer_[k] + x * x.transpose();
-    }
-  }
+using Vector12 = SlidingMoments<kFeatureDims>::Vector;
+using Matrix12 = SlidingMoments<kFeatureDims>::Matrix;
 
-  /// Mean and population covariance of rows [first, first + count).
-  void window(int first, int count, Vector12& mean, Matrix12& covariance) const {
-    const auto a = static_cast<std::size_t>(first), b = static_cast<std::size_t>(first + count);
-    const Vector12 centred_mean = (sum_[b] - sum_[a]) / count;
-    covariance = (outer_[b] - outer_[a]) / count - centred_mean * centred_mean.transpose();
-    mean = centred_mean + shift_;
-  }
-
- private:
-  Vector12 shift_;
-  std::vector<Vector12> sum_;
-  std::vector<Matrix12> outer_;
-};
-
-double window_divergence(const PrefixMoments& moments, int t, const DivergenceParams& params) {
-  Vector12 mean_before, mean_after;
-  Matrix12 cov_before, cov_after;
-  moments.window(t - params.window, params.window, mean_before, cov_before);
-  moments.window(t, params.window, mean_after, cov_after);
+double window_divergence(const SlidingMoments<kFeatureDims>& before,
+                         const SlidingMoments<kFeatureDims>& after, const DivergenceParams& params) {
+  const Vector12 mean_before = before.mean(), mean_after = after.mean();
+  const Matrix12 cov_before = before.covariance(), cov_after = after.covariance();
   // Pooled diagonal: both windows' variances plus the spread of their means. A floor relative
   // to its own mean keeps a dimension that never moves from dividing by zero.
   const Vector12 gap = mean_after - mean_before;
@@ -58,16 +30,46 @@ double window_divergence(const PrefixMoments& moments, int t, const DivergencePa
   return kl.mean();
 }
 
+const DivergenceParams& checked(const DivergenceParams& params) {
+  if (params.window < 2) throw std::invalid_argument("divergence: window below 2 frames");
+  return params;
+}
+
 }  // namespace
 
+void DivergenceDetector::Windows::push(const FeatureRow& row) {
+  // The frame leaving the window after enters the window before: they stay adjacent.
+  if (after.full()) before.push(after.rows().front());
+  after.push(row);
+}
+
+DivergenceDetector::DivergenceDetector(const DivergenceParams& params)
+    : params_(checked(params)),
+      angles_(static_cast<std::size_t>(params.window)),
+      distances_(static_cast<std::size_t>(params.window)) {}
+
+std::optional<FrameScore> DivergenceDetector::push(const FeatureRow& angles,
+                                                   const FeatureRow& distances) {
+  angles_.push(angles);
+  distances_.push(distances);
+  ++frames_;
+  if (!angles_.before.full()) return std::nullopt;
+  return FrameScore{frames_ - params_.window,
+                    0.5 * (window_divergence(angles_.before, angles_.after, params_) +
+                           window_divergence(distances_.before, distances_.after, params_))};
+}
+
 Eigen::VectorXd divergence_score(const TakeFeatures& features, const DivergenceParams& params) {
-  const int frames = features.frames();
-  Eigen::VectorXd score = Eigen::VectorXd::Zero(frames);
-  if (params.window < 2 || frames < 2 * params.window) return score;
-  const PrefixMoments angles(features.angles), distances(features.distances);
-  for (int t = params.window; t + params.window <= frames; ++t)
-    score[t] = 0.5 * (window_divergence(angles, t, params) + window_divergence(distances, t, params));
-  return score;
+  DivergenceDetector detector(params);
+  ScoreCurveBuilder builder(1);
+  Eigen::VectorXd curve(features.frames());
+  int filled = 0;
+  const auto append = [&](double value) { curve[filled++] = value; };
+  for (int t = 0; t < features.frames(); ++t)
+    if (const auto score = detector.push(features.angles.row(t), features.distances.row(t)))
+      builder.add(*score, append);
+  builder.finish(features.frames(), append);
+  return curve;
 }
 
 }  // namespace mocapseg

@@ -66,9 +66,7 @@ Candidate ScorePeakPicker::candidate(int peak, int last_known) const {
   return {peak, {first, last}};
 }
 
-std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
-                                   int min_separation, int max_half_width) {
-  ScorePeakPicker picker(threshold, min_separation, max_half_width);
+std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, ScorePeakPicker picker) {
   std::vector<Candidate> peaks;
   const auto keep = [&](const std::optional<ScorePeakPicker::Update>& update) {
     if (update && update->final) peaks.push_back(update->candidate);

@@ -73,6 +73,13 @@ nlohmann::json to_json(const SegmenterParams& p) {
   };
 }
 
+ScorePeakPicker score_peak_picker(const SegmenterParams& params) {
+  const bool recurrence = params.method == Method::recurrence;
+  return {recurrence ? params.recurrence.threshold : params.divergence.threshold,
+          params.coarse.min_segment,
+          recurrence ? params.recurrence.pending : params.divergence.window};
+}
+
 namespace {
 
 /// Pairing the two feature sets' boundaries can leave segments shorter than min_segment (a change
@@ -116,8 +123,7 @@ Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& p
                               : divergence_score(features, params.divergence);
     result.threshold = recurrence ? params.recurrence.threshold : params.divergence.threshold;
     result.angle_candidates = result.distance_candidates =
-        score_peaks(result.score, result.threshold, params.coarse.min_segment,
-                    recurrence ? params.recurrence.pending : params.divergence.window);
+        score_peaks(result.score, score_peak_picker(params));
     result.regions = build_fused_regions(result.angle_candidates, result.frames);
   }
   result.boundaries = refine_boundaries(features, result.regions, params.refine);

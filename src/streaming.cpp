@@ -100,19 +100,20 @@ namespace {
 
 const StreamParams& streamable(const StreamParams& params) {
   const Method method = params.segmenter.method;
-  if (method != Method::paper && method != Method::recurrence)
+  if (method == Method::pca || method == Method::ppca)
     throw std::invalid_argument("streaming: method '" + to_string(method) +
-                                "' has no streaming form (paper or recurrence)");
+                                "' has no streaming form (paper, recurrence or divergence)");
   return params;
 }
 
-bool uses_recurrence_peaks(const StreamParams& params) {
-  return params.segmenter.method == Method::recurrence;
+bool uses_score_peaks(const StreamParams& params) {
+  return params.segmenter.method == Method::recurrence ||
+         params.segmenter.method == Method::divergence;
 }
 
 /// The recurrence score serves the recurrence detector and the boundary test (min_novelty).
 bool needs_recurrence_score(const StreamParams& params) {
-  return uses_recurrence_peaks(params) || params.segmenter.verify.min_novelty > 0;
+  return params.segmenter.method == Method::recurrence || params.segmenter.verify.min_novelty > 0;
 }
 
 }  // namespace
@@ -129,8 +130,8 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamPar
       recurrence_(params.segmenter.recurrence),
       novelty_curve_(params.segmenter.recurrence.step),
       novelty_(static_cast<std::size_t>(params.history)),
-      peaks_(params.segmenter.recurrence.threshold, params.segmenter.coarse.min_segment,
-             params.segmenter.recurrence.pending) {
+      divergence_(params.segmenter.divergence),
+      peaks_(score_peak_picker(params.segmenter)) {
   events_.reserve(16);
   changes_.reserve(256);
 }
@@ -145,9 +146,13 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
   ++frames_;
   if (needs_recurrence_score(params_)) {
     if (const auto score = recurrence_.push(angles_row_, distances_row_))
-      novelty_curve_.add(*score, [this](double value) { on_score(value); });
+      novelty_curve_.add(*score, [this](double value) { on_recurrence_score(value); });
   }
-  if (!uses_recurrence_peaks(params_)) {
+  if (params_.segmenter.method == Method::divergence) {
+    if (const auto score = divergence_.push(angles_row_, distances_row_))
+      divergence_curve_.add(*score, [this](double value) { on_detector_score(value); });
+  }
+  if (!uses_score_peaks(params_)) {
     if (const auto c = angle_channel_.push(angles_row_)) add_candidate(*c, true);
     if (const auto c = distance_channel_.push(distances_row_)) add_candidate(*c, false);
   }
@@ -157,17 +162,19 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   events_.clear();
-  if (!uses_recurrence_peaks(params_)) {
+  if (!uses_score_peaks(params_)) {
     if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
     if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
   }
   if (needs_recurrence_score(params_)) {
-    const auto append = [this](double value) { on_score(value); };
+    const auto append = [this](double value) { on_recurrence_score(value); };
     for (const auto& score : recurrence_.finish()) novelty_curve_.add(score, append);
     novelty_curve_.finish(frames_, append);
-    if (uses_recurrence_peaks(params_)) {
-      if (const auto update = peaks_.finish()) add_peak(*update);
-    }
+  }
+  if (params_.segmenter.method == Method::divergence)
+    divergence_curve_.finish(frames_, [this](double value) { on_detector_score(value); });
+  if (uses_score_peaks(params_)) {
+    if (const auto update = peaks_.finish()) add_peak(*update);
   }
   retract_near_end();
   refine_ready(true);
@@ -240,9 +247,12 @@ void StreamingSegmenter::set_pending(Change& change) {
   change.pending.frames.end = std::min(change.pending.frames.end, frames_ - 1);
 }
 
-void StreamingSegmenter::on_score(double value) {
+void StreamingSegmenter::on_recurrence_score(double value) {
   novelty_.push_back(value);
-  if (!uses_recurrence_peaks(params_)) return;
+  if (params_.segmenter.method == Method::recurrence) on_detector_score(value);
+}
+
+void StreamingSegmenter::on_detector_score(double value) {
   if (const auto update = peaks_.push(value)) add_peak(*update);
 }
 
@@ -283,7 +293,7 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     // The take's first frame bounds the first region: it cannot grow, so it need not.
     const bool left_ready = left_length >= params_.min_side || confidence_start_before(k) == 0;
     // A score peak is settled once final; the paper's cuts once none joined for S frames.
-    const bool settled = uses_recurrence_peaks(params_)
+    const bool settled = uses_score_peaks(params_)
                              ? change.final
                              : now - change.last_update >= params_.stable_frames;
     const bool stable = settled && left_ready && right_length >= params_.min_side;

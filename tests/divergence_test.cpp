@@ -11,7 +11,8 @@ namespace {
 
 std::vector<Candidate> detect(const TakeFeatures& f) {
   const DivergenceParams params;
-  return score_peaks(divergence_score(f, params), params.threshold, 180, params.window);
+  return score_peaks(divergence_score(f, params),
+                     ScorePeakPicker(params.threshold, 180, params.window));
 }
 
 TEST(DivergenceDetector, MeanChangeIsCutAtItsFrame) {

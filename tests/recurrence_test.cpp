@@ -14,7 +14,8 @@ namespace mocapseg {
 namespace {
 
 std::vector<Candidate> detect(const TakeFeatures& f, RecurrenceParams params = {}) {
-  return score_peaks(recurrence_score(f, params), params.threshold, 180, params.pending);
+  return score_peaks(recurrence_score(f, params),
+                     ScorePeakPicker(params.threshold, 180, params.pending));
 }
 
 TEST(RecurrenceDetector, MeanChangeIsCutAtItsFrame) {

@@ -48,7 +48,7 @@ TEST(ScorePeaks, OfflinePeaksAreTheDefinitionsOnRandomCurves) {
     const Eigen::VectorXd curve = bumpy_curve(seed, 3000);
     ASSERT_GE(peaks_by_definition(curve, 1.0, 30, 60).size(), 3u) << "seed " << seed;
     for (const int separation : {2, 30, 180})
-      EXPECT_EQ(score_peaks(curve, 1.0, separation, 60),
+      EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 60)),
                 peaks_by_definition(curve, 1.0, separation, 60))
           << "seed " << seed << ", separation " << separation;
   }
@@ -78,13 +78,14 @@ TEST(ScorePeaks, OnlineAPeakIsFreshThenMovesThenFinalAtItsDelay) {
 TEST(ScorePeaks, OfEqualValuesTheEarlierWinsAndTheLastFrameIsNoPeak) {
   Eigen::VectorXd ties(9);
   ties << 0, 3, 0, 3, 0, 0, 0, 0, 0;
-  EXPECT_EQ(score_peaks(ties, 1.0, 4, 0), (std::vector<Candidate>{{1, {1, 1}}}));
+  EXPECT_EQ(score_peaks(ties, ScorePeakPicker(1.0, 4, 0)),
+            (std::vector<Candidate>{{1, {1, 1}}}));
   Eigen::VectorXd rising(5);
   rising << 0, 1, 2, 3, 4;
-  EXPECT_TRUE(score_peaks(rising, 1.0, 10, 2).empty());
+  EXPECT_TRUE(score_peaks(rising, ScorePeakPicker(1.0, 10, 2)).empty());
   Eigen::VectorXd low(5);
   low << 0, 0.5, 0.9, 0.5, 0;
-  EXPECT_TRUE(score_peaks(low, 1.0, 10, 2).empty());
+  EXPECT_TRUE(score_peaks(low, ScorePeakPicker(1.0, 10, 2)).empty());
 }
 
 TEST(ScorePeaks, ASeparationBelowTwoCountsAsTwoAndANegativeWindowIsRefused) {

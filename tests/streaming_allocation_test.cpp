@@ -32,7 +32,7 @@ namespace {
 class StreamingAllocation : public ::testing::TestWithParam<Method> {};
 
 INSTANTIATE_TEST_SUITE_P(Detectors, StreamingAllocation,
-                         ::testing::Values(Method::paper, Method::recurrence),
+                         ::testing::Values(Method::paper, Method::recurrence, Method::divergence),
                          [](const ::testing::TestParamInfo<Method>& param) {
                            return to_string(param.param);
                          });

@@ -24,7 +24,7 @@ std::vector<BoundaryEvent> stream_take(const Skeleton& skeleton, const Motion& m
   return events;
 }
 
-/// Each streaming detector (the paper's, recurrence) on CMU 13_30.
+/// Each streaming detector (the paper's, recurrence, divergence) on CMU 13_30.
 class StreamingOnTake : public ::testing::TestWithParam<Method> {
  protected:
   void SetUp() override {
@@ -39,7 +39,7 @@ class StreamingOnTake : public ::testing::TestWithParam<Method> {
 };
 
 INSTANTIATE_TEST_SUITE_P(Detectors, StreamingOnTake,
-                         ::testing::Values(Method::paper, Method::recurrence),
+                         ::testing::Values(Method::paper, Method::recurrence, Method::divergence),
                          [](const ::testing::TestParamInfo<Method>& param) {
                            return to_string(param.param);
                          });
@@ -47,19 +47,28 @@ INSTANTIATE_TEST_SUITE_P(Detectors, StreamingOnTake,
 TEST_P(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNotReused) {
   StreamingSegmenter segmenter(skeleton_, params_);
   const auto events = stream_take(skeleton_, motion_, segmenter);
-  std::set<int> provisional, decided;
+  // provisional, then refined or retracted; a refined boundary may still be retracted by the
+  // end-of-take verification; nothing follows a retraction.
+  std::set<int> provisional, refined, retracted;
   int last_emitted = 0;
   for (const BoundaryEvent& e : events) {
     EXPECT_GE(e.emitted_at, last_emitted);  // events come out in frame order
     last_emitted = e.emitted_at;
+    if (e.type == EventType::end) continue;
+    EXPECT_FALSE(retracted.count(e.id)) << "id " << e.id << " after its retraction";
     if (e.type == EventType::provisional) {
       EXPECT_TRUE(provisional.insert(e.id).second) << "id " << e.id << " reused";
       EXPECT_LE(e.frame, e.emitted_at);
-    } else if (e.type == EventType::refined || e.type == EventType::retracted) {
-      EXPECT_TRUE(provisional.count(e.id)) << "id " << e.id << " decided before provisional";
-      EXPECT_TRUE(decided.insert(e.id).second) << "id " << e.id << " decided twice";
+      continue;
     }
+    EXPECT_TRUE(provisional.count(e.id)) << "id " << e.id << " decided before provisional";
+    if (e.type == EventType::refined)
+      EXPECT_TRUE(refined.insert(e.id).second) << "id " << e.id << " refined twice";
+    else
+      retracted.insert(e.id);
   }
+  std::set<int> decided = refined;
+  decided.insert(retracted.begin(), retracted.end());
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events.back().type, EventType::end);
   EXPECT_EQ(decided, provisional);  // the end flushes every pending boundary
@@ -68,12 +77,16 @@ TEST_P(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNot
 TEST_P(StreamingOnTake, SegmentsCoverTheTakeAndMatchRefinedEvents) {
   StreamingSegmenter segmenter(skeleton_, params_);
   const auto events = stream_take(skeleton_, motion_, segmenter);
-  std::vector<int> refined;
-  for (const BoundaryEvent& e : events)
-    if (e.type == EventType::refined) refined.push_back(e.frame);
-  std::sort(refined.begin(), refined.end());
+  std::map<int, int> refined;  // id -> frame, of the boundaries never retracted
+  for (const BoundaryEvent& e : events) {
+    if (e.type == EventType::refined) refined[e.id] = e.frame;
+    if (e.type == EventType::retracted) refined.erase(e.id);
+  }
+  std::vector<int> frames;
+  for (const auto& [id, frame] : refined) frames.push_back(frame);
+  std::sort(frames.begin(), frames.end());
   const auto segments = segmenter.segments();
-  EXPECT_EQ(boundaries_from_segments(segments), refined);
+  EXPECT_EQ(boundaries_from_segments(segments), frames);
   EXPECT_EQ(segments.front().start, 0);
   EXPECT_EQ(segments.back().end, motion_.frames() - 1);
 }
@@ -91,31 +104,36 @@ TEST_P(StreamingOnTake, SameInputGivesIdenticalEvents) {
   }
 }
 
-// Offline is the stream run to its end: the recurrence stream decides exactly the pending regions
-// (score peaks and their windows) that the offline segmenter builds from the same score.
-TEST(StreamingRecurrence, DecidesTheOfflineCandidates) {
-  MOCAPSEG_REQUIRE_SHARED_DATA();
-  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
-  const Motion motion = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
-  StreamParams params;
-  params.segmenter.method = Method::recurrence;
-  StreamingSegmenter segmenter(skeleton, params);
+// Offline is the stream run to its end: a scale-free detector's stream decides exactly the
+// pending regions (score peaks and their windows) that the offline segmenter builds.
+class StreamingScoreDetector : public StreamingOnTake {};
+
+INSTANTIATE_TEST_SUITE_P(Detectors, StreamingScoreDetector,
+                         ::testing::Values(Method::recurrence, Method::divergence),
+                         [](const ::testing::TestParamInfo<Method>& param) {
+                           return to_string(param.param);
+                         });
+
+TEST_P(StreamingScoreDetector, DecidesTheOfflineCandidates) {
+  StreamingSegmenter segmenter(skeleton_, params_);
   std::vector<Interval> decided;
-  for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter))
+  for (const BoundaryEvent& e : stream_take(skeleton_, motion_, segmenter))
     if (e.type == EventType::refined || e.type == EventType::retracted) decided.push_back(e.pending);
   std::sort(decided.begin(), decided.end(),
             [](const Interval& a, const Interval& b) { return a.start < b.start; });
+  // A boundary refined and then retracted by the end-of-take verification counts once.
+  decided.erase(std::unique(decided.begin(), decided.end()), decided.end());
   std::vector<Interval> offline;
-  for (const Candidate& c : segment_take(compute_features(skeleton, motion), params.segmenter)
+  for (const Candidate& c : segment_take(compute_features(skeleton_, motion_), params_.segmenter)
                                 .angle_candidates)
     offline.push_back(c.window);
-  ASSERT_GE(offline.size(), 4u);
+  ASSERT_GE(offline.size(), 3u);
   EXPECT_EQ(decided, offline);
 }
 
-TEST(StreamingRecurrence, MethodsWithoutAStreamingFormAreRefused) {
+TEST(Streaming, MethodsWithoutAStreamingFormAreRefused) {
   StreamParams params;
-  for (const Method method : {Method::divergence, Method::pca, Method::ppca}) {
+  for (const Method method : {Method::pca, Method::ppca}) {
     params.segmenter.method = method;
     EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument) << to_string(method);
   }

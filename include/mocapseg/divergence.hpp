@@ -7,11 +7,11 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <vector>
+#include <optional>
 
-#include "mocapseg/coarse.hpp"
-#include "mocapseg/ccf.hpp"
 #include "mocapseg/features.hpp"
+#include "mocapseg/score_peaks.hpp"
+#include "mocapseg/sliding_moments.hpp"
 
 namespace mocapseg {
 
@@ -29,8 +29,37 @@ struct DivergenceParams {
   double shrinkage = 0.2;
 };
 
-/// Score per frame t: divergence between frames [t - W, t) and [t, t + W), nats per dimension,
-/// averaged over the angle and distance sets; 0 where either window would leave the take.
+/// Streaming form: push one frame's features at a time. Look-ahead W - 1 frames: the score of
+/// frame t is known when frame t + W - 1 (the last of the window after it) arrives. The two
+/// windows' moments slide along (SlidingMoments: O(d^2) per frame, periodically recomputed
+/// exactly); nothing is allocated after construction.
+class DivergenceDetector {
+ public:
+  /// Throws std::invalid_argument for a window below 2 frames.
+  explicit DivergenceDetector(const DivergenceParams& params);
+
+  /// Consumes frame `frames_pushed()`; from frame 2W - 1 on, returns the score of the frame W - 1
+  /// back.
+  [[nodiscard]] std::optional<FrameScore> push(const FeatureRow& angles,
+                                               const FeatureRow& distances);
+  [[nodiscard]] int frames_pushed() const { return frames_; }
+
+ private:
+  /// One feature set's window before (the W frames ahead of the window after) and window after.
+  struct Windows {
+    explicit Windows(std::size_t window) : before(window), after(window) {}
+    void push(const FeatureRow& row);
+    SlidingMoments<kFeatureDims> before, after;
+  };
+
+  DivergenceParams params_;
+  Windows angles_, distances_;
+  int frames_ = 0;
+};
+
+/// Offline: the detector run over the whole take. Score per frame t: divergence between frames
+/// [t - W, t) and [t, t + W), nats per dimension, averaged over the angle and distance sets; 0
+/// where either window would leave the take.
 [[nodiscard]] Eigen::VectorXd divergence_score(const TakeFeatures& features,
                                                const DivergenceParams& params);
 

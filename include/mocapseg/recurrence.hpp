@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "mocapseg/features.hpp"
+#include "mocapseg/score_peaks.hpp"
 
 namespace mocapseg {
 
@@ -60,11 +61,7 @@ class RecurrenceDetector {
  public:
   explicit RecurrenceDetector(const RecurrenceParams& params);
 
-  /// A score of one frame, once known.
-  struct Score {
-    int frame = 0;
-    double value = 0;
-  };
+  using Score = FrameScore;
 
   /// Consumes frame `frames_pushed()`; on a sample frame (every `step`), returns the score of the
   /// sample whose window B this frame completes: the one `after - step` frames back.
@@ -91,37 +88,6 @@ class RecurrenceDetector {
   std::vector<PoseRow> poses_;         // ring of the last capacity_ samples
   Eigen::MatrixXd distance_;           // capacity_ x capacity_, by ring slot
   std::array<int, 2 * kFeatureDims> mirror_{};
-};
-
-/// Turns the detector's scores into a per-frame curve as they arrive: linear between consecutive
-/// samples, 0 before the first, after the last and across a sample without a score. Offline and
-/// streaming build the curve with it, frame by frame, so both see the same values.
-class ScoreCurveBuilder {
- public:
-  explicit ScoreCurveBuilder(int step) : step_(step) {}
-
-  /// Appends, through `append(double)`, every frame up to and including `score.frame`.
-  template <class Append>
-  void add(const RecurrenceDetector::Score& score, Append&& append) {
-    const bool joined = last_frame_ >= 0 && score.frame - last_frame_ == step_;
-    for (int frame = last_frame_ + 1; frame < score.frame; ++frame)
-      append(joined ? last_value_ + (score.value - last_value_) * (frame - last_frame_) / step_
-                    : 0.0);
-    append(score.value);
-    last_frame_ = score.frame;
-    last_value_ = score.value;
-  }
-  /// Appends zeros up to frame `frames - 1`.
-  template <class Append>
-  void finish(int frames, Append&& append) {
-    for (int frame = last_frame_ + 1; frame < frames; ++frame) append(0.0);
-    last_frame_ = std::max(last_frame_, frames - 1);
-  }
-
- private:
-  int step_;
-  int last_frame_ = -1;
-  double last_value_ = 0;
 };
 
 /// Offline: the detector run over the whole take. Score per frame, linearly interpolated between

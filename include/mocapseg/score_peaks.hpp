@@ -1,6 +1,6 @@
-// Peaks of a detector's score curve as candidates, for the scale-free detectors (recurrence,
-// divergence). One streaming picker serves offline (score_peaks runs it over the whole curve)
-// and the streaming segmenter, so both find the same peaks.
+// Score curves of the scale-free detectors (recurrence, divergence) and their peaks as
+// candidates. One curve builder and one streaming picker serve offline (score_peaks runs the
+// picker over the whole curve) and the streaming segmenter, so both find the same peaks.
 //
 // A frame is a peak when its score reaches the threshold and is the highest within
 // `min_separation` frames either side (of equal values the earlier wins): non-maximum suppression
@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -23,6 +24,44 @@
 #include "mocapseg/ring_buffer.hpp"
 
 namespace mocapseg {
+
+/// A detector's score of one frame, once known.
+struct FrameScore {
+  int frame = 0;
+  double value = 0;
+};
+
+/// Turns a detector's scores into a per-frame curve as they arrive: linear between consecutive
+/// samples `step` frames apart, 0 before the first, after the last and across a sample without
+/// a score. Offline and streaming build the curve with it, frame by frame, so both see the same
+/// values.
+class ScoreCurveBuilder {
+ public:
+  explicit ScoreCurveBuilder(int step) : step_(step) {}
+
+  /// Appends, through `append(double)`, every frame up to and including `score.frame`.
+  template <class Append>
+  void add(const FrameScore& score, Append&& append) {
+    const bool joined = last_frame_ >= 0 && score.frame - last_frame_ == step_;
+    for (int frame = last_frame_ + 1; frame < score.frame; ++frame)
+      append(joined ? last_value_ + (score.value - last_value_) * (frame - last_frame_) / step_
+                    : 0.0);
+    append(score.value);
+    last_frame_ = score.frame;
+    last_value_ = score.value;
+  }
+  /// Appends zeros up to frame `frames - 1`.
+  template <class Append>
+  void finish(int frames, Append&& append) {
+    for (int frame = last_frame_ + 1; frame < frames; ++frame) append(0.0);
+    last_frame_ = std::max(last_frame_, frames - 1);
+  }
+
+ private:
+  int step_;
+  int last_frame_ = -1;
+  double last_value_ = 0;
+};
 
 class ScorePeakPicker {
  public:
@@ -59,8 +98,8 @@ class ScorePeakPicker {
   int peak_ = -1;  // the open peak's frame; -1 when none is open
 };
 
-/// Offline: the picker run over the whole curve; the candidates in frame order.
-[[nodiscard]] std::vector<Candidate> score_peaks(const Eigen::VectorXd& score, double threshold,
-                                                 int min_separation, int max_half_width);
+/// Offline: a fresh picker run over the whole curve; the candidates in frame order.
+[[nodiscard]] std::vector<Candidate> score_peaks(const Eigen::VectorXd& score,
+                                                 ScorePeakPicker picker);
 
 }  // namespace mocapseg

@@ -48,6 +48,11 @@ struct SegmenterParams {
 /// Every parameter by name, as recorded in the output's "params".
 [[nodiscard]] nlohmann::json to_json(const SegmenterParams& params);
 
+/// The peak picker of a scale-free detector (recurrence, divergence), for offline and
+/// streaming alike: its threshold, min_segment apart, pending regions of `recurrence.pending`
+/// (recurrence) or `divergence.window` (divergence) frames either side at most.
+[[nodiscard]] ScorePeakPicker score_peak_picker(const SegmenterParams& params);
+
 struct Segmentation {
   int frames = 0;
   Ccf angle_ccf, distance_ccf;

@@ -5,9 +5,10 @@
 //   -> normalisation to [0, 180] over the PPCA window (0) -> extrema (1 frame, more with
 //   hysteresis) -> run test and cut merge (RunWalker, CutMerger: shared with offline)
 //   -> pairing of the two feature sets into pending regions -> provisional event.
-// The recurrence detector (Method::recurrence), the same classes as offline:
-//   features (0) -> RecurrenceDetector (`after` frames) -> score curve -> ScorePeakPicker
-//   (provisional at once, final min_segment - 1 frames later) -> one pending region per peak.
+// The scale-free detectors (Method::recurrence, Method::divergence), the same classes as offline:
+//   features (0) -> RecurrenceDetector (`after` frames) or DivergenceDetector (`window` - 1)
+//   -> score curve -> ScorePeakPicker (provisional at once, final min_segment - 1 frames later)
+//   -> one pending region per peak.
 // Then, for both:
 //   refinement (refine_one and the GMM code, shared with offline) once both confidence regions
 //   around a pending region are stable -> refined or retracted event.
@@ -88,7 +89,7 @@ struct CcfPoint {
 
 class StreamingSegmenter {
  public:
-  /// Throws std::invalid_argument for a method without a streaming form (divergence, pca, ppca).
+  /// Throws std::invalid_argument for a method without a streaming form (pca, ppca).
   StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params);
 
   /// Consumes one frame; returns the events it caused (valid until the next call).
@@ -153,12 +154,14 @@ class StreamingSegmenter {
   };
 
   void add_candidate(const Candidate& candidate, bool from_angle);
-  /// A score peak (recurrence): a new change, or the newest one moved or made final.
+  /// A score peak (recurrence, divergence): a new change, or the newest one moved or made final.
   void add_peak(const ScorePeakPicker::Update& update);
   void set_pending(Change& change);
   /// One value of the recurrence score curve (per frame, in order): kept for the boundary test
   /// and, with the recurrence detector, fed to the peak picker.
-  void on_score(double value);
+  void on_recurrence_score(double value);
+  /// One value of the detector's score curve (per frame, in order), to the peak picker.
+  void on_detector_score(double value);
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
   void apply_refinements(bool all);
@@ -183,6 +186,8 @@ class StreamingSegmenter {
   RecurrenceDetector recurrence_;
   ScoreCurveBuilder novelty_curve_;
   RingBuffer<double> novelty_;
+  DivergenceDetector divergence_;
+  ScoreCurveBuilder divergence_curve_{1};
   ScorePeakPicker peaks_;
   std::vector<Change> changes_;  // in frame order; refined ones stay for segments()
   std::vector<BoundaryEvent> events_;
