@@ -1,5 +1,6 @@
-// Streaming segmenter cost per frame over whole shared takes: each iteration pushes every frame
-// of a take through a fresh StreamingSegmenter and times each push. Reports the median, p99 and
+// Streaming segmenter cost per frame over whole shared takes, per change detector (paper,
+// recurrence, divergence): each iteration pushes every frame of a take through a fresh
+// StreamingSegmenter and times each push. Reports the median, p99 and
 // max ns per frame, frames/s, and how many 120-fps streams one core sustains (frames/s / 120).
 // Without the shared data folder nothing is registered and the program says so.
 #include <benchmark/benchmark.h>
@@ -23,12 +24,14 @@ struct Take {
   mocapseg::Motion motion;
 };
 
-void bm_stream_take(benchmark::State& state, const Take* take) {
+void bm_stream_take(benchmark::State& state, const Take* take, mocapseg::Method method) {
+  mocapseg::StreamParams params;
+  params.segmenter.method = method;
   const int frames = take->motion.frames();
   std::vector<double> push_ns(static_cast<std::size_t>(frames));
   double total_ns = 0;
   for (auto _ : state) {
-    mocapseg::StreamingSegmenter segmenter(take->skeleton, mocapseg::StreamParams{});
+    mocapseg::StreamingSegmenter segmenter(take->skeleton, params);
     for (int t = 0; t < frames; ++t) {
       const auto start = std::chrono::steady_clock::now();
       const auto& events =
@@ -63,10 +66,14 @@ int main(int argc, char** argv) {
     takes.push_back(std::move(take));
   }
   if (takes.empty()) std::printf("streaming_bench: shared data absent (%s/cmu); nothing to run\n", data.c_str());
-  for (const Take& take : takes)
-    benchmark::RegisterBenchmark(("StreamTake/" + take.name).c_str(), bm_stream_take, &take)
-        ->Unit(benchmark::kMillisecond)
-        ->Iterations(3);
+  using mocapseg::Method;
+  for (const Method method : {Method::paper, Method::recurrence, Method::divergence})
+    for (const Take& take : takes)
+      benchmark::RegisterBenchmark(
+          ("StreamTake/" + mocapseg::to_string(method) + "/" + take.name).c_str(), bm_stream_take,
+          &take, method)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(3);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
