@@ -61,15 +61,7 @@ std::optional<FrameScore> DivergenceDetector::push(const FeatureRow& angles,
 
 Eigen::VectorXd divergence_score(const TakeFeatures& features, const DivergenceParams& params) {
   DivergenceDetector detector(params);
-  ScoreCurveBuilder builder(1);
-  Eigen::VectorXd curve(features.frames());
-  int filled = 0;
-  const auto append = [&](double value) { curve[filled++] = value; };
-  for (int t = 0; t < features.frames(); ++t)
-    if (const auto score = detector.push(features.angles.row(t), features.distances.row(t)))
-      builder.add(*score, append);
-  builder.finish(features.frames(), append);
-  return curve;
+  return detector_curve(detector, features, 1);
 }
 
 }  // namespace mocapseg

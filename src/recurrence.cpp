@@ -131,16 +131,7 @@ std::optional<double> RecurrenceDetector::score_at(int sample, int samples_after
 
 Eigen::VectorXd recurrence_score(const TakeFeatures& features, const RecurrenceParams& params) {
   RecurrenceDetector detector(params);
-  ScoreCurveBuilder builder(params.step);
-  Eigen::VectorXd curve(features.frames());
-  int filled = 0;
-  const auto append = [&](double value) { curve[filled++] = value; };
-  for (int t = 0; t < features.frames(); ++t)
-    if (const auto score = detector.push(features.angles.row(t), features.distances.row(t)))
-      builder.add(*score, append);
-  for (const auto& score : detector.finish()) builder.add(score, append);
-  builder.finish(features.frames(), append);
-  return curve;
+  return detector_curve(detector, features, params.step);
 }
 
 }  // namespace mocapseg

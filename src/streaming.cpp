@@ -171,8 +171,11 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
     for (const auto& score : recurrence_.finish()) novelty_curve_.add(score, append);
     novelty_curve_.finish(frames_, append);
   }
-  if (params_.segmenter.method == Method::divergence)
-    divergence_curve_.finish(frames_, [this](double value) { on_detector_score(value); });
+  if (params_.segmenter.method == Method::divergence) {
+    const auto append = [this](double value) { on_detector_score(value); };
+    for (const auto& score : divergence_.finish()) divergence_curve_.add(score, append);
+    divergence_curve_.finish(frames_, append);
+  }
   if (uses_score_peaks(params_)) {
     if (const auto update = peaks_.finish()) add_peak(*update);
   }

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <optional>
+#include <vector>
 
 #include "mocapseg/features.hpp"
 #include "mocapseg/score_peaks.hpp"
@@ -42,6 +43,9 @@ class DivergenceDetector {
   /// back.
   [[nodiscard]] std::optional<FrameScore> push(const FeatureRow& angles,
                                                const FeatureRow& distances);
+  /// End of the take: nothing (a frame's score needs its whole window after it, which the end
+  /// cuts short). For the same interface as RecurrenceDetector.
+  [[nodiscard]] std::vector<FrameScore> finish() const { return {}; }
   [[nodiscard]] int frames_pushed() const { return frames_; }
 
  private:

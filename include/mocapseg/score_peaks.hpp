@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "mocapseg/coarse.hpp"
+#include "mocapseg/features.hpp"
 #include "mocapseg/ring_buffer.hpp"
 
 namespace mocapseg {
@@ -62,6 +63,24 @@ class ScoreCurveBuilder {
   int last_frame_ = -1;
   double last_value_ = 0;
 };
+
+/// Offline: a streaming detector (push(angles, distances) -> optional FrameScore, finish() ->
+/// the scores the take's end cut short) run over the whole take, its scores made a per-frame
+/// curve by a ScoreCurveBuilder of `step`.
+template <class Detector>
+[[nodiscard]] Eigen::VectorXd detector_curve(Detector& detector, const TakeFeatures& features,
+                                             int step) {
+  ScoreCurveBuilder builder(step);
+  Eigen::VectorXd curve(features.frames());
+  int filled = 0;
+  const auto append = [&](double value) { curve[filled++] = value; };
+  for (int t = 0; t < features.frames(); ++t)
+    if (const auto score = detector.push(features.angles.row(t), features.distances.row(t)))
+      builder.add(*score, append);
+  for (const FrameScore& score : detector.finish()) builder.add(score, append);
+  builder.finish(features.frames(), append);
+  return curve;
+}
 
 class ScorePeakPicker {
  public:

@@ -1,5 +1,5 @@
 // What the sinks' Asio servers (TCP events, live view) share: binding a listener, naming a peer,
-// and the one named thread that runs their io_context.
+// the one named thread that runs their io_context, and its shutdown.
 #pragma once
 
 #include <pthread.h>
@@ -9,8 +9,10 @@
 #include <string>
 #include <thread>
 
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
 
 namespace mocapseg::sinks::detail {
 
@@ -50,6 +52,28 @@ inline std::thread run_io_thread(boost::asio::io_context& io, const char* name) 
       }
     }
   });
+}
+
+using WorkGuard = boost::asio::executor_work_guard<boost::asio::io_context::executor_type>;
+
+/// Asks the io thread to end: `close_all` (closing the acceptor, timers and connections) runs on
+/// it, then the work guard goes, so run() returns once the cancelled handlers have run. If even
+/// posting fails (bad_alloc), the loop is stopped outright.
+template <class CloseAll>
+void post_shutdown(boost::asio::io_context& io, WorkGuard& guard, CloseAll close_all) noexcept {
+  try {
+    boost::asio::post(io, [&guard, close_all] {
+      close_all();
+      guard.reset();
+    });
+  } catch (...) {
+    io.stop();
+  }
+}
+
+/// Joins the io thread, unless called from it (a handler that stops its own server).
+inline void join_io_thread(std::thread& thread) noexcept {
+  if (thread.joinable() && thread.get_id() != std::this_thread::get_id()) thread.join();
 }
 
 }  // namespace mocapseg::sinks::detail

@@ -73,7 +73,7 @@ struct TcpServerImpl {
   const Options options;
   const std::shared_ptr<EventLogSink> log;
   asio::io_context io;
-  asio::executor_work_guard<asio::io_context::executor_type> guard;
+  WorkGuard guard;
   tcp::acceptor acceptor;
   asio::steady_timer accept_retry;
   std::thread thread;
@@ -324,25 +324,18 @@ void TcpEventServer::deliver(const EventPtr& event) noexcept {
 }
 
 void TcpEventServer::stop() noexcept {
-  if (!impl_->stopped.exchange(true)) {
-    detail::TcpServerImpl* impl = impl_.get();
-    try {
-      asio::post(impl->io, [impl] {
-        error_code ignored;
-        impl->acceptor.close(ignored);
-        impl->accept_retry.cancel();
-        const auto sessions = impl->sessions;  // close() erases from the set
-        for (const auto& session : sessions) session->close(nullptr);
-        impl->history.clear();
-        // With every socket and timer cancelled, run() returns once their handlers have run.
-        impl->guard.reset();
-      });
-    } catch (...) {
-      impl->io.stop();
-    }
+  detail::TcpServerImpl* impl = impl_.get();
+  if (!impl->stopped.exchange(true)) {
+    detail::post_shutdown(impl->io, impl->guard, [impl] {
+      error_code ignored;
+      impl->acceptor.close(ignored);
+      impl->accept_retry.cancel();
+      const auto sessions = impl->sessions;  // close() erases from the set
+      for (const auto& session : sessions) session->close(nullptr);
+      impl->history.clear();
+    });
   }
-  if (impl_->thread.joinable() && impl_->thread.get_id() != std::this_thread::get_id())
-    impl_->thread.join();
+  detail::join_io_thread(impl->thread);
 }
 
 std::uint16_t TcpEventServer::port() const { return impl_->port; }

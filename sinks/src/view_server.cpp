@@ -156,7 +156,7 @@ struct ViewServerImpl {
 
   const Options options;
   asio::io_context io;
-  asio::executor_work_guard<asio::io_context::executor_type> guard;
+  WorkGuard guard;
   tcp::acceptor acceptor;
   asio::steady_timer accept_retry, tick;
   SpscRing<FrameTelemetry> ring;  // producer: the segmenter thread of the take running
@@ -604,27 +604,20 @@ void ViewServer::observe(const FrameTelemetry& telemetry) noexcept {
 }
 
 void ViewServer::stop() noexcept {
-  if (!impl_->stopped.exchange(true)) {
-    detail::ViewServerImpl* impl = impl_.get();
-    try {
-      asio::post(impl->io, [impl] {
-        error_code ignored;
-        impl->acceptor.close(ignored);
-        impl->accept_retry.cancel();
-        impl->tick.cancel();
-        const auto requests = impl->requests;  // close() erases from the sets
-        for (const auto& request : requests) request->close();
-        const auto pages = impl->pages;
-        for (const auto& page : pages) page->close(nullptr);
-        // With every socket and timer cancelled, run() returns once their handlers have run.
-        impl->guard.reset();
-      });
-    } catch (...) {
-      impl->io.stop();
-    }
+  detail::ViewServerImpl* impl = impl_.get();
+  if (!impl->stopped.exchange(true)) {
+    detail::post_shutdown(impl->io, impl->guard, [impl] {
+      error_code ignored;
+      impl->acceptor.close(ignored);
+      impl->accept_retry.cancel();
+      impl->tick.cancel();
+      const auto requests = impl->requests;  // close() erases from the sets
+      for (const auto& request : requests) request->close();
+      const auto pages = impl->pages;
+      for (const auto& page : pages) page->close(nullptr);
+    });
   }
-  if (impl_->thread.joinable() && impl_->thread.get_id() != std::this_thread::get_id())
-    impl_->thread.join();
+  detail::join_io_thread(impl->thread);
 }
 
 std::uint16_t ViewServer::port() const { return impl_->port; }
