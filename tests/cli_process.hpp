@@ -33,12 +33,12 @@ inline nlohmann::json last_line(const std::string& output) {
   return nlohmann::json::parse(output.substr(start == std::string::npos ? 0 : start + 1, end + 1));
 }
 
-/// `mocapseg ARGS` in the background, stdout and stderr into files.
+/// `mocapseg ARGS` in the background, stdout and stderr into files named after `name` and this
+/// process (ctest runs tests as parallel processes that start the same commands).
 class Cli {
  public:
   explicit Cli(const std::vector<std::string>& args, const std::string& name)
-      : out_(std::filesystem::temp_directory_path() / ("mocapseg_" + name + ".out")),
-        err_(std::filesystem::temp_directory_path() / ("mocapseg_" + name + ".err")) {
+      : out_(output_path(name, "out")), err_(output_path(name, "err")) {
     // Gone before the child starts: a previous run's lines must not be read as this one's.
     std::filesystem::remove(out_);
     std::filesystem::remove(err_);
@@ -60,6 +60,9 @@ class Cli {
       kill(pid_, SIGKILL);
       waitpid(pid_, nullptr, 0);
     }
+    std::error_code ignored;
+    std::filesystem::remove(out_, ignored);
+    std::filesystem::remove(err_, ignored);
   }
 
   /// The first match of `pattern`'s group 1 on stderr, waiting up to `timeout`.
@@ -92,6 +95,11 @@ class Cli {
   [[nodiscard]] std::string err() const { return read_file(err_); }
 
  private:
+  static std::filesystem::path output_path(const std::string& name, const char* stream) {
+    return std::filesystem::temp_directory_path() /
+           ("mocapseg_" + name + "." + std::to_string(getpid()) + "." + stream);
+  }
+
   std::filesystem::path out_, err_;
   pid_t pid_ = -1;
   bool exited_ = false;

@@ -2,10 +2,6 @@
 
 #include <libusb.h>
 
-#if defined(__linux__)
-#include <pthread.h>
-#endif
-
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -17,9 +13,6 @@ namespace mocapseg::drivers {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// The source whose event thread this is, if any: stop() and wait() from the callback only ask.
-thread_local const UsbFrameSource* capturing = nullptr;
 
 // Longest sleep in libusb's event wait: bounds how late a backoff retry can be.
 constexpr auto kEventWait = std::chrono::milliseconds(100);
@@ -476,30 +469,18 @@ UsbFrameSource::UsbFrameSource(Skeleton skeleton, UsbSourceOptions options)
 UsbFrameSource::~UsbFrameSource() { stop(); }
 
 void UsbFrameSource::start(Callback callback) {
-  if (running_.load(std::memory_order_acquire))
-    throw std::logic_error("usb source: start() while running");
-  if (thread_.joinable()) thread_.join();  // ended by itself
-  shared_.stop_requested.store(false, std::memory_order_relaxed);
-  shared_.frames.store(0, std::memory_order_relaxed);
-  {
+  const auto reset = [this] {
+    shared_.stop_requested.store(false, std::memory_order_relaxed);
+    shared_.frames.store(0, std::memory_order_relaxed);
     const std::lock_guard lock(shared_.mutex);
     shared_.counters = {};
     shared_.last_error.clear();
-  }
-  running_.store(true, std::memory_order_release);
-  try {
-    thread_ = std::thread([this, callback = std::move(callback)] { run(callback); });
-  } catch (...) {
-    running_.store(false, std::memory_order_release);
-    throw;
-  }
+  };
+  thread_.start("mocapseg-usb", "usb source: start() while running", reset,
+                [this, callback = std::move(callback)] { run(callback); });
 }
 
 void UsbFrameSource::run(const Callback& callback) noexcept {
-#if defined(__linux__)
-  pthread_setname_np(pthread_self(), "mocapseg-usb");
-#endif
-  capturing = this;
   try {
     UsbSession session(skeleton_, options_, shared_, callback);
     session.run();
@@ -511,7 +492,6 @@ void UsbFrameSource::run(const Callback& callback) noexcept {
     shared_.last_error = "usb: unknown exception";
   }
   shared_.connected.store(false, std::memory_order_release);
-  running_.store(false, std::memory_order_release);
 }
 
 void UsbFrameSource::stop() {
@@ -520,16 +500,14 @@ void UsbFrameSource::stop() {
     const std::lock_guard lock(shared_.mutex);
     if (shared_.context != nullptr) libusb_interrupt_event_handler(shared_.context);
   }
-  if (capturing != this && thread_.joinable()) thread_.join();
+  thread_.join();
 }
 
-void UsbFrameSource::wait() {
-  if (capturing != this && thread_.joinable()) thread_.join();
-}
+void UsbFrameSource::wait() { thread_.join(); }
 
 SourceStatus UsbFrameSource::status() const {
   SourceStatus status;
-  status.running = running_.load(std::memory_order_acquire);
+  status.running = thread_.running();
   status.connected = shared_.connected.load(std::memory_order_acquire);
   status.frames = shared_.frames.load(std::memory_order_relaxed);
   const std::lock_guard lock(shared_.mutex);

@@ -1,9 +1,5 @@
 #include "mocapseg/replay/replay_driver.hpp"
 
-#if defined(__linux__)
-#include <pthread.h>
-#endif
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,10 +14,6 @@ namespace mocapseg::replay {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// The driver whose replay thread this is, if any: stop() and wait() called from a callback must
-// not touch thread_, which start() may still be assigning while the thread already runs.
-thread_local const ReplayDriver* replaying = nullptr;
 
 /// Fills in the defaults (fps 0, to -1) and checks the result against the take.
 ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Motion& motion) {
@@ -62,23 +54,15 @@ ReplayDriver::ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions optio
 ReplayDriver::~ReplayDriver() { stop(); }
 
 void ReplayDriver::start(Callback callback) {
-  if (running_.load(std::memory_order_acquire))
-    throw std::logic_error("replay: start() while a replay is running");
-  if (thread_.joinable()) thread_.join();  // a replay that ended by itself
-  stop_requested_.store(false, std::memory_order_relaxed);
-  frames_sent_.store(0, std::memory_order_relaxed);
-  recorded_ = 0;
-  {
+  const auto reset = [this] {
+    stop_requested_.store(false, std::memory_order_relaxed);
+    frames_sent_.store(0, std::memory_order_relaxed);
+    recorded_ = 0;
     const std::lock_guard lock(mutex_);
     last_error_.clear();
-  }
-  running_.store(true, std::memory_order_release);
-  try {
-    thread_ = std::thread([this, callback = std::move(callback)] { run(callback); });
-  } catch (...) {
-    running_.store(false, std::memory_order_release);
-    throw;
-  }
+  };
+  thread_.start("mocapseg-replay", "replay: start() while a replay is running", reset,
+                [this, callback = std::move(callback)] { run(callback); });
 }
 
 void ReplayDriver::request_stop() {
@@ -93,16 +77,14 @@ void ReplayDriver::request_stop() {
 
 void ReplayDriver::stop() {
   request_stop();
-  if (replaying != this && thread_.joinable()) thread_.join();
+  thread_.join();
 }
 
-void ReplayDriver::wait() {
-  if (replaying != this && thread_.joinable()) thread_.join();
-}
+void ReplayDriver::wait() { thread_.join(); }
 
 SourceStatus ReplayDriver::status() const {
   SourceStatus status;
-  status.running = running_.load(std::memory_order_acquire);
+  status.running = thread_.running();
   status.connected = status.running;
   status.frames = frames_sent_.load(std::memory_order_relaxed);
   const std::lock_guard lock(mutex_);
@@ -111,18 +93,13 @@ SourceStatus ReplayDriver::status() const {
 }
 
 std::span<const double> ReplayDriver::pacing_errors() const {
-  // running_ is cleared (release) after the thread's last write to the errors.
-  if (running_.load(std::memory_order_acquire))
+  // running() is cleared (release) after the thread's last write to the errors.
+  if (thread_.running())
     throw std::logic_error("replay: pacing_errors() while the replay runs");
   return {pacing_errors_.data(), recorded_};
 }
 
 void ReplayDriver::run(const Callback& callback) noexcept {
-#if defined(__linux__)
-  // Names the thread in top, perf and gdb; 15 characters, the Linux limit.
-  pthread_setname_np(pthread_self(), "mocapseg-replay");
-#endif
-  replaying = this;
   try {
     play(callback);
   } catch (const std::exception& error) {
@@ -132,7 +109,6 @@ void ReplayDriver::run(const Callback& callback) noexcept {
     const std::lock_guard lock(mutex_);
     last_error_ = "unknown exception";
   }
-  running_.store(false, std::memory_order_release);
 }
 
 void ReplayDriver::play(const Callback& callback) {

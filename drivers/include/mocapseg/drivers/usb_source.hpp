@@ -15,12 +15,12 @@
 #include <cstdint>
 #include <mutex>
 #include <string>
-#include <thread>
 
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/drivers/usb_devices.hpp"
 #include "mocapseg/drivers/usb_protocol.hpp"
 #include "mocapseg/frame_source.hpp"
+#include "mocapseg/source_thread.hpp"
 
 struct libusb_context;
 
@@ -102,9 +102,8 @@ class UsbFrameSource final : public FrameSource {
 
   Skeleton skeleton_;
   UsbSourceOptions options_;
-  std::thread thread_;
-  std::atomic<bool> running_{false};
   Shared shared_;
+  SourceThread thread_;  // last: it goes first, joined, before what its thread uses
 };
 
 }  // namespace mocapseg::drivers

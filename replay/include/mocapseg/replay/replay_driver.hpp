@@ -16,11 +16,11 @@
 #include <mutex>
 #include <span>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/frame_source.hpp"
+#include "mocapseg/source_thread.hpp"
 #include "mocapseg/streaming.hpp"
 
 namespace mocapseg::replay {
@@ -78,13 +78,12 @@ class ReplayDriver final : public FrameSource {
   std::vector<double> pacing_errors_;  // one per frame of the range, allocated once
   std::size_t recorded_ = 0;           // entries of pacing_errors_ written
 
-  std::thread thread_;
-  std::atomic<bool> running_{false};
   std::atomic<std::int64_t> frames_sent_{0};
   std::atomic<bool> stop_requested_{false};
   mutable std::mutex mutex_;      // guards last_error_; pairs with wake_ for stop requests
   std::condition_variable wake_;  // ends a pacing wait early when stop() is called
   std::string last_error_;
+  SourceThread thread_;  // last: it goes first, joined, before what its thread uses
 };
 
 /// Opens a take for replay, choosing the reader by the first file's extension: `.bvh` (the
