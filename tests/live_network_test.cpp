@@ -1,9 +1,8 @@
 // Loopback integration tests of `mocapseg live` with real sockets: a sender in the test streams
 // CMU 13_30 (2465 frames, five segments) as Xsens MVN datagrams, or serves it as a NatNet server
 // (handshake, model definitions, frames), at the capture rate, 120 fps, as a capture system
-// would. The final segmentation
-// must be replay's of the same frames: the senders stream each CMU bone's world rotation, which
-// the receiver maps back exactly up to float32 precision.
+// would. The final segmentation must be replay's of the same frames: the senders stream each CMU
+// bone's world rotation, which the receiver maps back exactly up to float32 precision.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
