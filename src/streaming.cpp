@@ -45,7 +45,8 @@ StreamingSegmenter::FeatureChannel::FeatureChannel(const StreamParams& params)
       maxima_(OnlineExtrema::maxima(params.segmenter.coarse.hysteresis)),
       minima_(OnlineExtrema::minima(params.segmenter.coarse.hysteresis)),
       maxima_walker_(params.segmenter.coarse),
-      minima_walker_(params.segmenter.coarse) {}
+      minima_walker_(params.segmenter.coarse),
+      normalised_(static_cast<std::size_t>(params.history)) {}
 
 std::optional<Candidate> StreamingSegmenter::FeatureChannel::push(const FeatureRow& row) {
   moments_.push(row.transpose());
@@ -68,6 +69,7 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_smoothed(doubl
   const double low = range_.low(), high = range_.high();
   const double normalised = high > low ? 180.0 * (value - low) / (high - low) : 0.0;
   latest_ = normalised;
+  normalised_.push_back(normalised);
   ++smoothed_;
   std::optional<Candidate> result;
   if (const auto e = maxima_.push(normalised)) result = push_cut(maxima_walker_.push(e->extremum));
@@ -152,9 +154,13 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
     if (const auto score = divergence_.push(angles_row_, distances_row_))
       divergence_curve_.add(*score, [this](double value) { on_detector_score(value); });
   }
+  // Every detector runs the CCF channels: their levels decide which side a too-short segment
+  // merges into (offline does the same); only the paper's detector takes their cuts.
+  const auto angle_cut = angle_channel_.push(angles_row_);
+  const auto distance_cut = distance_channel_.push(distances_row_);
   if (!uses_score_peaks(params_)) {
-    if (const auto c = angle_channel_.push(angles_row_)) add_candidate(*c, true);
-    if (const auto c = distance_channel_.push(distances_row_)) add_candidate(*c, false);
+    if (angle_cut) add_candidate(*angle_cut, true);
+    if (distance_cut) add_candidate(*distance_cut, false);
   }
   refine_ready(false);
   return events_;
@@ -162,9 +168,11 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   events_.clear();
+  const auto angle_cut = angle_channel_.finish();
+  const auto distance_cut = distance_channel_.finish();
   if (!uses_score_peaks(params_)) {
-    if (const auto c = angle_channel_.finish()) add_candidate(*c, true);
-    if (const auto c = distance_channel_.finish()) add_candidate(*c, false);
+    if (angle_cut) add_candidate(*angle_cut, true);
+    if (distance_cut) add_candidate(*distance_cut, false);
   }
   if (needs_recurrence_score(params_)) {
     const auto append = [this](double value) { on_recurrence_score(value); };
@@ -344,6 +352,9 @@ void StreamingSegmenter::reverify_all() {
   for (const Change& c : changes_)
     if (c.refined && c.frame > oldest) held.push_back(c.frame - oldest);
   if (held.empty()) return;
+  // The offline order: minimum segment, recurrence test, GMM merge. The minimum needs the whole
+  // take (a segment's length before the frames held is unknown).
+  if (oldest == 0) held = keep_long_segments(held);
   if (params_.segmenter.verify.min_novelty > 0) held = keep_new_poses(held, oldest);
   const std::vector<int> kept = merge_similar_segments(history_rows({oldest, frames_ - 1}), held,
                                                        params_.segmenter.verify, stream_gmm());
@@ -355,6 +366,24 @@ void StreamingSegmenter::reverify_all() {
     changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
     --k;
   }
+}
+
+std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& held) const {
+  // After finish() both channels hold a normalised value for every frame held.
+  const RingBuffer<double>& angle = angle_channel_.normalised();
+  const RingBuffer<double>& distance = distance_channel_.normalised();
+  Eigen::VectorXd level(frames_);
+  for (int t = 0; t < frames_; ++t) {
+    const auto at = static_cast<std::size_t>(t);
+    level[t] = 0.5 * (angle.at_absolute(at) + distance.at_absolute(at));
+  }
+  std::vector<Candidate> candidates;
+  for (const int b : held) candidates.push_back({b, {b, b}});
+  std::vector<int> kept;
+  for (const Candidate& c :
+       enforce_min_segment(std::move(candidates), level, params_.segmenter.coarse.min_segment))
+    kept.push_back(c.frame);
+  return kept;
 }
 
 std::vector<int> StreamingSegmenter::keep_new_poses(const std::vector<int>& held,

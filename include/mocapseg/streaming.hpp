@@ -121,6 +121,8 @@ class StreamingSegmenter {
     /// normalised.
     [[nodiscard]] int smoothed() const { return smoothed_; }
     [[nodiscard]] double latest() const { return latest_; }
+    /// The normalised values held (the last `history` frames), by frame.
+    [[nodiscard]] const RingBuffer<double>& normalised() const { return normalised_; }
 
    private:
     std::optional<Candidate> push_smoothed(double value);
@@ -135,6 +137,7 @@ class StreamingSegmenter {
     OnlineExtrema maxima_, minima_;
     RunWalker maxima_walker_, minima_walker_;
     CutMerger merger_;
+    RingBuffer<double> normalised_;
     int smoothed_ = 0;
     double latest_ = 0;
   };
@@ -166,6 +169,9 @@ class StreamingSegmenter {
   void refine(Change& change, int right_end);
   void apply_refinements(bool all);
   void reverify_all();
+  /// Of boundaries `held` (relative to the first frame), those the offline minimum segment
+  /// keeps: a shorter segment merges into the neighbour of closer mean CCF level.
+  [[nodiscard]] std::vector<int> keep_long_segments(const std::vector<int>& held) const;
   /// Of boundaries `held` (relative to frame `oldest`), those the recurrence test keeps.
   [[nodiscard]] std::vector<int> keep_new_poses(const std::vector<int>& held, int oldest) const;
   void retract_near_end();
