@@ -104,6 +104,19 @@ TEST_P(StreamingOnTake, SameInputGivesIdenticalEvents) {
   }
 }
 
+// Refinement can move two boundaries closer than the minimum segment (on 14_14 the paper's
+// stream refined two 127 frames apart); the end of the take merges such a segment away, as offline.
+TEST_P(StreamingOnTake, EverySegmentAtTheEndIsAtLeastTheMinimumLong) {
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/14.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/14_14.amc"), skeleton);
+  StreamingSegmenter segmenter(skeleton, params_);
+  (void)stream_take(skeleton, motion, segmenter);
+  const auto segments = segmenter.segments();
+  ASSERT_GE(segments.size(), 4u);
+  for (const Interval& s : segments)
+    EXPECT_GE(s.length(), params_.segmenter.coarse.min_segment) << s.start << ".." << s.end;
+}
+
 // Offline is the stream run to its end: a scale-free detector's stream decides exactly the
 // pending regions (score peaks and their windows) that the offline segmenter builds.
 class StreamingScoreDetector : public StreamingOnTake {};
