@@ -264,6 +264,7 @@ void StreamingSegmenter::on_recurrence_score(double value) {
 }
 
 void StreamingSegmenter::on_detector_score(double value) {
+  latest_score_ = {peaks_.frames(), value, 0.0};
   if (const auto update = peaks_.push(value)) add_peak(*update);
 }
 
@@ -472,9 +473,21 @@ void StreamingSegmenter::emit(EventType type, const Change& change, int frame) {
   events_.push_back(event);
 }
 
-CcfPoint StreamingSegmenter::latest_ccf() const {
+CurvePoint StreamingSegmenter::latest_curves() const {
+  if (uses_score_peaks(params_)) return latest_score_;
   // Both channels smooth with the same sigma, so their values belong to the same frame.
   return {angle_channel_.smoothed() - 1, angle_channel_.latest(), distance_channel_.latest()};
+}
+
+nlohmann::json StreamingSegmenter::curve_description() const {
+  const Method method = params_.segmenter.method;
+  if (!uses_score_peaks(params_))
+    return {{"names", {"angle CCF", "distance CCF"}}, {"max", 180.0}, {"threshold", nullptr}};
+  const double threshold = method == Method::recurrence ? params_.segmenter.recurrence.threshold
+                                                        : params_.segmenter.divergence.threshold;
+  // Three times the threshold shows a peak's height against it; higher values are clipped.
+  return {{"names", {to_string(method) + " score"}}, {"max", 3.0 * threshold},
+          {"threshold", threshold}};
 }
 
 std::vector<Interval> StreamingSegmenter::segments() const {

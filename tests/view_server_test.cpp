@@ -197,9 +197,9 @@ FrameTelemetry telemetry(int take, int frame) {
   t.take = take;
   t.frame = frame;
   t.latency = 50e-6;
-  t.ccf_frame = frame;
-  t.angle_ccf = frame % 180;
-  t.distance_ccf = 180 - frame % 180;
+  t.curve_frame = frame;
+  t.curve_first = frame % 180;
+  t.curve_second = 180 - frame % 180;
   t.joints = 3;
   for (std::size_t i = 0; i < 9; ++i) t.positions[i] = 0.1f * static_cast<float>(i);
   return t;
@@ -260,18 +260,20 @@ TEST(ViewServer, PageReceivesTheTakeItsFramesAndItsEvents) {
   ASSERT_TRUE(page.upgraded());
   ASSERT_TRUE(wait_until([&] { return server.pages() == 1; }));
 
-  const int take = server.begin_take({"13_30", {-1, 0, 1}, json{{"sigma", 4}}});
+  const json curves = {{"names", {"recurrence score"}}, {"max", 6.0}, {"threshold", 2.0}};
+  const int take = server.begin_take({"13_30", {-1, 0, 1}, json{{"sigma", 4}}, curves});
   for (int f = 0; f < 10; ++f) server.observe(telemetry(take, f));
   const auto start = page.until([](const json& m) { return has_type(m, "take"); });
   ASSERT_TRUE(start);
   EXPECT_EQ((*start)["take"], "13_30");
   EXPECT_EQ((*start)["parents"], json({-1, 0, 1}));
+  EXPECT_EQ((*start)["curves"], curves);  // what the page draws the samples as
   const auto frames = page.until(
       [](const json& m) { return has_type(m, "frames") && m["frame"] == 9; });
   ASSERT_TRUE(frames);
   EXPECT_EQ((*frames)["pose"].size(), 9u);
   EXPECT_NEAR((*frames)["pose"][8].get<double>(), 0.8, 1e-9);
-  EXPECT_EQ((*frames)["ccf"].back(), json({9, 9.0, 171.0}));
+  EXPECT_EQ((*frames)["curves"].back(), json({9, 9.0, 171.0}));
 
   server.deliver(event("13_30", EventType::provisional, 4, 600, 1));
   const auto provisional = page.until([](const json& m) { return has_type(m, "provisional"); });
@@ -280,7 +282,7 @@ TEST(ViewServer, PageReceivesTheTakeItsFramesAndItsEvents) {
   EXPECT_EQ((*provisional)["pending"], json({590, 610}));
 
   // A second take: the page is told before that take's frames.
-  const int second = server.begin_take({"13_31", {-1, 0}, json::object()});
+  const int second = server.begin_take({"13_31", {-1, 0}, json::object(), json::object()});
   server.observe(telemetry(second, 0));
   const auto next = page.until([](const json& m) { return has_type(m, "take"); });
   ASSERT_TRUE(next);
@@ -290,7 +292,7 @@ TEST(ViewServer, PageReceivesTheTakeItsFramesAndItsEvents) {
 TEST(ViewServer, LatePageGetsTheWholeTakeSoFarAndTheSidecarsDownload) {
   ViewServer server("127.0.0.1", 0, fast());
   const json params{{"sigma", 4}};
-  const int take = server.begin_take({"13_30", {-1, 0, 1}, params});
+  const int take = server.begin_take({"13_30", {-1, 0, 1}, params, json::object()});
   for (int f = 0; f < 1000; f += 2) server.observe(telemetry(take, f));
   // The take is shown once the io thread has drained its first frames.
   ASSERT_TRUE(wait_until([&] {
@@ -316,8 +318,8 @@ TEST(ViewServer, LatePageGetsTheWholeTakeSoFarAndTheSidecarsDownload) {
   const auto frames = page.next();
   ASSERT_TRUE(frames);
   ASSERT_EQ((*frames)["type"], "frames");
-  EXPECT_EQ((*frames)["ccf"].size(), 500u) << "every sample of the take, not the newest ones";
-  EXPECT_EQ((*frames)["ccf"].front()[0], 0);
+  EXPECT_EQ((*frames)["curves"].size(), 500u) << "every sample of the take, not the newest ones";
+  EXPECT_EQ((*frames)["curves"].front()[0], 0);
   const auto events = page.next();
   ASSERT_TRUE(events);
   ASSERT_EQ((*events)["type"], "events");
@@ -343,7 +345,7 @@ TEST(ViewServer, EventThatOvertakesItsFramesIsKeptForLatePages) {
   // had drained that take's frames, so the server did not yet show the take and kept the event
   // for no late page: the page listed the segments of the end event without that boundary.
   ViewServer server;  // the default 33 ms tick: the event comes before it
-  const int take = server.begin_take({"13_30", {-1}, json::object()});
+  const int take = server.begin_take({"13_30", {-1}, json::object(), json::object()});
   for (int f = 0; f < 10; ++f) server.observe(telemetry(take, f));
   server.deliver(event("13_30", EventType::provisional, 0, 181, 1));
   std::optional<json> events;

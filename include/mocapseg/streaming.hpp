@@ -81,10 +81,11 @@ struct Frame {
   double timestamp = 0;  ///< seconds on the source's clock
 };
 
-/// Both feature sets' normalised CCF ([0, 180], eq. (14)) at one frame.
-struct CcfPoint {
-  int frame = -1;  ///< -1: none yet (smoothing delays the values behind the frames pushed)
-  double angle = 0, distance = 0;
+/// The detector's curves at one frame, for a live view: the paper's detector, both feature sets'
+/// normalised CCFs ([0, 180], eq. (14)); a scale-free detector, its score (`second` unused).
+struct CurvePoint {
+  int frame = -1;  ///< -1: none yet (smoothing or look-ahead delays them behind the frames pushed)
+  double first = 0, second = 0;
 };
 
 class StreamingSegmenter {
@@ -104,8 +105,11 @@ class StreamingSegmenter {
   /// Refinements started so far (each snapshots its neighbourhood: the one per-frame allocation
   /// besides events).
   [[nodiscard]] int refinements_started() const { return refinements_started_; }
-  /// The newest normalised CCF values, for a live view.
-  [[nodiscard]] CcfPoint latest_ccf() const;
+  /// The newest values of the detector's curves, for a live view.
+  [[nodiscard]] CurvePoint latest_curves() const;
+  /// What latest_curves() holds: {"names": [one or two], "max": the top of their scale,
+  /// "threshold": the score's peak threshold, or null for the CCFs}.
+  [[nodiscard]] nlohmann::json curve_description() const;
   /// The last pushed frame's pose (forward kinematics), for a live view.
   [[nodiscard]] const JointPositions& positions() const { return positions_; }
 
@@ -195,6 +199,7 @@ class StreamingSegmenter {
   DivergenceDetector divergence_;
   ScoreCurveBuilder divergence_curve_{1};
   ScorePeakPicker peaks_;
+  CurvePoint latest_score_;  // the scale-free detector's newest score value
   std::vector<Change> changes_;  // in frame order; refined ones stay for segments()
   std::vector<BoundaryEvent> events_;
   int frames_ = 0;

@@ -39,7 +39,8 @@ LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
     std::vector<int> parents;
     for (const Bone& bone : skeleton.bones) parents.push_back(bone.parent);
     telemetry_.take = options_.observer->begin_take(
-        {options_.take, std::move(parents), to_json(options_.stream)});
+        {options_.take, std::move(parents), to_json(options_.stream),
+         segmenter_.curve_description()});
   }
   thread_ = std::thread([this] { run(); });
   pthread_setname_np(thread_.native_handle(), "mocapseg-seg");
@@ -138,10 +139,10 @@ void LiveSession::observe(double latency) noexcept {
   telemetry_.frame = segmenter_.frames() - 1;
   telemetry_.latency = latency;
   telemetry_.dropped = ring_.dropped();
-  const CcfPoint ccf = segmenter_.latest_ccf();
-  telemetry_.ccf_frame = ccf.frame;
-  telemetry_.angle_ccf = ccf.angle;
-  telemetry_.distance_ccf = ccf.distance;
+  const CurvePoint curves = segmenter_.latest_curves();
+  telemetry_.curve_frame = curves.frame;
+  telemetry_.curve_first = curves.first;
+  telemetry_.curve_second = curves.second;
   const JointPositions& pose = segmenter_.positions();
   telemetry_.joints = std::min(static_cast<int>(pose.cols()), sinks::FrameTelemetry::kMaxJoints);
   for (int j = 0; j < telemetry_.joints; ++j)

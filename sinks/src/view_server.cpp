@@ -77,9 +77,9 @@ std::string safe_filename(std::string name) {
   return name;
 }
 
-struct CcfSample {
+struct CurveSample {
   int frame = 0;
-  double angle = 0, distance = 0;
+  double first = 0, second = 0;
 };
 
 struct SidecarFiles {
@@ -93,7 +93,7 @@ struct ShownTake {
   int number = -1;
   TakeStart start;
   Message take_message;
-  std::deque<CcfSample> ccf;
+  std::deque<CurveSample> curves;
   FrameTelemetry latest;
   std::vector<Message> events;
   Message sidecars;
@@ -146,7 +146,7 @@ struct ViewServerImpl {
   void on_event(const EventPtr& event);
   void keep_sidecars(const nlohmann::json& end);
   void broadcast(const Message& message);
-  /// The shown take's CCF samples from index `first` on, and its newest frame.
+  /// The shown take's curve samples from index `first` on, and its newest frame.
   [[nodiscard]] Message frames_message(std::size_t first, double latency_max) const;
   [[nodiscard]] std::vector<Message> snapshot() const;
   [[nodiscard]] Reply respond(const http::request<http::string_body>& request) const;
@@ -173,7 +173,7 @@ struct ViewServerImpl {
   std::set<std::shared_ptr<HttpSession>> requests;
   std::set<std::shared_ptr<PageSession>> pages;
   ShownTake shown;
-  std::size_t unsent_ccf = 0;  // shown.ccf's newest samples no page has been sent yet
+  std::size_t unsent_curves = 0;  // shown.curves' newest samples no page has been sent yet
   double unsent_latency_max = 0;
   bool unsent = false;
   std::deque<SidecarFiles> sidecars;
@@ -404,10 +404,11 @@ void detail::ViewServerImpl::drain_ring() {
       flush_unsent();
       switch_take(sample.take);
     }
-    if (sample.ccf_frame >= 0 && (shown.ccf.empty() || sample.ccf_frame > shown.ccf.back().frame)) {
-      shown.ccf.push_back({sample.ccf_frame, sample.angle_ccf, sample.distance_ccf});
-      if (shown.ccf.size() > options.history_samples) shown.ccf.pop_front();
-      unsent_ccf = std::min(unsent_ccf + 1, shown.ccf.size());
+    if (sample.curve_frame >= 0 &&
+        (shown.curves.empty() || sample.curve_frame > shown.curves.back().frame)) {
+      shown.curves.push_back({sample.curve_frame, sample.curve_first, sample.curve_second});
+      if (shown.curves.size() > options.history_samples) shown.curves.pop_front();
+      unsent_curves = std::min(unsent_curves + 1, shown.curves.size());
     }
     unsent_latency_max = unsent ? std::max(unsent_latency_max, sample.latency) : sample.latency;
     unsent = true;
@@ -419,9 +420,9 @@ void detail::ViewServerImpl::drain_ring() {
 void detail::ViewServerImpl::flush_unsent() {
   // Nobody watching: nothing to serialise (a late page gets the history in its snapshot).
   if (unsent && !pages.empty())
-    broadcast(frames_message(shown.ccf.size() - unsent_ccf, unsent_latency_max));
+    broadcast(frames_message(shown.curves.size() - unsent_curves, unsent_latency_max));
   unsent = false;
-  unsent_ccf = 0;
+  unsent_curves = 0;
 }
 
 void detail::ViewServerImpl::switch_take(int number) {
@@ -435,7 +436,8 @@ void detail::ViewServerImpl::switch_take(int number) {
   next.take_message = make_message({{"type", "take"},
                                     {"take", next.start.take},
                                     {"fps", options.fps},
-                                    {"parents", next.start.parents}});
+                                    {"parents", next.start.parents},
+                                    {"curves", next.start.curves}});
   shown = std::move(next);
   broadcast(shown.take_message);
 }
@@ -490,11 +492,12 @@ void detail::ViewServerImpl::broadcast(const Message& message) {
 }
 
 Message detail::ViewServerImpl::frames_message(std::size_t first, double latency_max) const {
-  const std::deque<CcfSample>& ccf = shown.ccf;
+  const std::deque<CurveSample>& curves = shown.curves;
   const FrameTelemetry& t = shown.latest;
   nlohmann::json samples = nlohmann::json::array();
-  for (std::size_t i = first; i < ccf.size(); ++i)
-    samples.push_back({ccf[i].frame, rounded(ccf[i].angle, 10), rounded(ccf[i].distance, 10)});
+  for (std::size_t i = first; i < curves.size(); ++i)
+    samples.push_back(
+        {curves[i].frame, rounded(curves[i].first, 1000), rounded(curves[i].second, 1000)});
   nlohmann::json pose = nlohmann::json::array();
   for (int i = 0; i < 3 * std::min(t.joints, FrameTelemetry::kMaxJoints); ++i)
     pose.push_back(rounded(t.positions[static_cast<std::size_t>(i)], 1000));
@@ -505,7 +508,7 @@ Message detail::ViewServerImpl::frames_message(std::size_t first, double latency
                        {"latency_max_us", rounded(latency_max * 1e6, 10)},
                        {"dropped", t.dropped},
                        {"view_dropped", ring.dropped()},
-                       {"ccf", std::move(samples)},
+                       {"curves", std::move(samples)},
                        {"pose", std::move(pose)}});
 }
 

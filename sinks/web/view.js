@@ -6,6 +6,9 @@ const WINDOW_SECONDS = 10;  // the scrolling curves
 const FADE_MS = 3000;       // a retracted boundary fades to this over
 const RETRACTED_OPACITY = 0.25;
 
+// What a take's curves are when the server does not say: the paper's two CCFs.
+const CCF_CURVES = { names: ["angle CCF", "distance CCF"], max: 180, threshold: null };
+
 let state = emptyTake(null);
 let drawQueued = false;
 
@@ -14,8 +17,9 @@ function emptyTake(take) {
     take: take ? take.take : null,
     fps: take ? take.fps : 120,
     parents: take ? take.parents : [],
+    curves: take && take.curves ? take.curves : CCF_CURVES,  // {names, max, threshold}
     frame: -1,
-    ccf: [],  // [frame, angle, distance], frames increasing
+    samples: [],  // [frame, first, second], frames increasing
     pose: [],
     latencyUs: null,
     latencyMaxUs: null,
@@ -58,8 +62,8 @@ function handle(message) {
 
 function onFrames(message) {
   if (message.take !== state.take) return;
-  const last = state.ccf.length ? state.ccf[state.ccf.length - 1][0] : -1;
-  for (const sample of message.ccf) if (sample[0] > last) state.ccf.push(sample);
+  const last = state.samples.length ? state.samples[state.samples.length - 1][0] : -1;
+  for (const sample of message.curves) if (sample[0] > last) state.samples.push(sample);
   state.frame = Math.max(state.frame, message.frame);
   state.pose = message.pose;
   state.latencyUs = message.latency_us;
@@ -126,6 +130,17 @@ function timecode(frame) {
 
 function seconds(frames) { return (frames / state.fps).toFixed(2); }
 
+/// The curves' keys: their names from the take (one curve for a score, two for the CCFs).
+function drawLegend() {
+  const names = state.curves.names;
+  text("key-first", names[0] || "");
+  text("key-second", names[1] || "");
+  document.getElementById("key-second").hidden = names.length < 2;
+  document.getElementById("key-threshold").hidden =
+    state.curves.threshold === null || state.curves.threshold === undefined;
+  document.getElementById("curves").setAttribute("aria-label", names.join(" and "));
+}
+
 function text(id, value) {
   const element = document.getElementById(id);
   if (element.textContent !== value) element.textContent = value;
@@ -155,6 +170,7 @@ function draw() {
   const range = state.ended ? [0, Math.max(frames - 1, 1)] : live;
   text("curves-caption", state.ended ? `whole take: ${frames} frames, ${all.length} segments`
                                      : `last ${WINDOW_SECONDS} s`);
+  drawLegend();
   plot(document.getElementById("curves"), range, { axis: true, labels: true });
   plot(document.getElementById("overview"), [0, Math.max(frames - 1, 1)], { segments: true });
   text("overview-caption", frames > 0 ? `${frames} frames, ${seconds(frames)} s` : "");
@@ -170,7 +186,9 @@ function plot(svg, range, options) {
   const bottom = height - (options.axis ? 18 : 4), band = 6;
   const span = Math.max(range[1] - range[0], 1);
   const x = (frame) => ((frame - range[0]) / span) * width;
-  const y = (value) => bottom - band - 4 - (value / 180) * (bottom - band - 16);
+  const top = state.curves.max;
+  const clipped = (value) => Math.min(Math.max(value, 0), top);  // a score peak may pass the top
+  const y = (value) => bottom - band - 4 - (clipped(value) / top) * (bottom - band - 16);
   const parts = [];
 
   if (options.segments) {
@@ -197,13 +215,18 @@ function plot(svg, range, options) {
     from = Math.max(from, b.pending[1] + 1);
   }
   if (options.axis) {
-    for (const value of [0, 90, 180])
+    for (const value of [0, top / 2, top])
       parts.push(`<line class="grid" x1="0" x2="${width}" y1="${y(value)}" y2="${y(value)}"/>`);
+    const threshold = state.curves.threshold;
+    if (threshold !== null && threshold !== undefined)
+      parts.push(`<line class="threshold" x1="0" x2="${width}" y1="${y(threshold)}" ` +
+                 `y2="${y(threshold)}"/>`);
     const step = Math.max(1, Math.ceil(span / state.fps / 10)) * state.fps;
     for (let f = Math.ceil(range[0] / step) * step; f <= range[1]; f += step)
       parts.push(`<text class="axis" x="${x(f) + 2}" y="${height - 4}">${f / state.fps} s</text>`);
   }
-  parts.push(curve(range, x, y, 1, "angle", width), curve(range, x, y, 2, "distance", width));
+  state.curves.names.forEach((name, i) =>
+    parts.push(curve(range, x, y, i + 1, i === 0 ? "first" : "second", width)));
   if (!state.ended && state.frame >= 0)
     parts.push(`<line class="now" x1="${x(state.frame)}" x2="${x(state.frame)}" y1="0" ` +
                `y2="${bottom}"/>`);
@@ -232,7 +255,7 @@ function plot(svg, range, options) {
 
 /// The curve's samples in `range`, at most about one per pixel.
 function curve(range, x, y, column, name, width) {
-  const inside = state.ccf.filter((s) => s[0] >= range[0] && s[0] <= range[1]);
+  const inside = state.samples.filter((s) => s[0] >= range[0] && s[0] <= range[1]);
   const stride = Math.max(1, Math.floor(inside.length / width));
   const points = [];
   for (let i = 0; i < inside.length; i += stride)

@@ -1,15 +1,17 @@
 // ViewServer: the live view in a browser (default bind 127.0.0.1, as TcpEventServer). Plain HTTP
 // serves one self-contained page (sinks/web/, compiled into the binary: nothing from the
 // internet); the page opens a WebSocket on /ws and receives JSON text messages:
-//   {"type":"take", "take", "fps", "parents": [...]}            a take starts (the stick figure)
+//   {"type":"take", "take", "fps", "parents": [...], "curves": {"names", "max", "threshold"}}
+//                      a take starts (the stick figure; what the curves are, TakeStart::curves)
 //   {"type":"frames", "take", "frame", "latency_us", "latency_max_us", "dropped", "view_dropped",
-//    "ccf": [[frame, angle, distance], ...], "pose": [x, y, z, ...]}
-//                      at most every Options::update_interval: the CCF samples since the last
-//                      message (angle and distance, normalised to [0, 180]) and the newest pose
+//    "curves": [[frame, first, second], ...], "pose": [x, y, z, ...]}
+//                      at most every Options::update_interval: the curve samples since the last
+//                      message (the paper's angle and distance CCFs on [0, 180], or a scale-free
+//                      detector's score, `second` unused) and the newest pose
 //   every event line as it is (event_line.hpp; "end" carries the take's segments)
 //   {"type":"events", "events": [line, ...]}                     on connect: the take's events
 //   {"type":"sidecars", "take", "json", "csv"}                  after "end": download paths
-// A page that connects late gets the take, its CCF so far (one "frames" message), its events and
+// A page that connects late gets the take, its curves so far (one "frames" message), its events and
 // its sidecars first. GET /sidecar/<take>.segments.json (.csv) returns the --out files' bytes.
 //
 // Never waits for a browser: per-frame data crosses from the segmenter thread through a bounded
@@ -43,7 +45,7 @@ struct ViewServerOptions {
   /// stalled page can hold in the kernel before its queue starts to fill.
   int send_buffer = 0;
   std::size_t telemetry_slots = 1024;  ///< segmenter -> io ring; a power of two
-  /// CCF samples kept for pages that connect late (40 min at 60 samples a second).
+  /// Curve samples kept for pages that connect late (40 min at 60 samples a second).
   std::size_t history_samples = 1 << 17;
 };
 
