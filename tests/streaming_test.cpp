@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -101,6 +102,39 @@ TEST_P(StreamingOnTake, SameInputGivesIdenticalEvents) {
     EXPECT_EQ(a[i].id, b[i].id);
     EXPECT_EQ(a[i].frame, b[i].frame);
     EXPECT_EQ(a[i].emitted_at, b[i].emitted_at);
+  }
+}
+
+// A live view draws what latest_curves() holds as curve_description() says: the CCFs (two, on
+// [0, 180]) or the score (one, with its threshold), lagging by the detector's look-ahead.
+TEST_P(StreamingOnTake, LatestCurvesAreTheDetectorsAndLagByItsLookAhead) {
+  StreamingSegmenter segmenter(skeleton_, params_);
+  for (int t = 0; t < 1200; ++t) (void)segmenter.push({motion_.channels.row(t).data(), t, 0.0});
+  const nlohmann::json description = segmenter.curve_description();
+  const CurvePoint latest = segmenter.latest_curves();
+  const SegmenterParams& p = params_.segmenter;
+  switch (GetParam()) {
+    case Method::paper:
+      EXPECT_EQ(description["names"].size(), 2u);
+      EXPECT_EQ(description["max"], 180.0);
+      EXPECT_TRUE(description["threshold"].is_null());
+      EXPECT_EQ(latest.frame, 1199 - static_cast<int>(std::ceil(3 * p.ccf.sigma)));
+      EXPECT_GE(latest.first, 0.0);
+      EXPECT_LE(latest.first, 180.0);
+      break;
+    case Method::recurrence:
+      EXPECT_EQ(description["names"], nlohmann::json({"recurrence score"}));
+      EXPECT_EQ(description["threshold"], p.recurrence.threshold);
+      // Scored on every step-th frame: the newest sample is the last such frame pushed.
+      EXPECT_EQ(latest.frame, 1199 / p.recurrence.step * p.recurrence.step -
+                                  (p.recurrence.after - p.recurrence.step));
+      EXPECT_GT(latest.first, 0.0);
+      break;
+    default:
+      EXPECT_EQ(description["names"], nlohmann::json({"divergence score"}));
+      EXPECT_EQ(description["threshold"], p.divergence.threshold);
+      EXPECT_EQ(latest.frame, 1199 - (p.divergence.window - 1));
+      EXPECT_GT(latest.first, 0.0);
   }
 }
 
