@@ -4,6 +4,8 @@
 
 #include <pthread.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -13,6 +15,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
 
 namespace mocapseg::sinks::detail {
 
@@ -28,6 +31,28 @@ inline std::uint16_t listen_on(boost::asio::ip::tcp::acceptor& acceptor, const s
   acceptor.bind(endpoint);
   acceptor.listen();
   return acceptor.local_endpoint().port();
+}
+
+/// The start of a server's accept handler: whether to take `socket`. Not while stopping; not when
+/// the accept failed (out of file descriptors, say): that is reported on stderr as `name`, and
+/// `accept_again` runs after 100 ms on `retry` instead of spinning on the error. A socket taken
+/// gets TCP_NODELAY: what the servers send is small and wanted now.
+template <class AcceptAgain>
+bool take_accepted(const boost::system::error_code& ec, boost::asio::ip::tcp::socket& socket,
+                   const std::atomic<bool>& stopped, boost::asio::steady_timer& retry,
+                   const char* name, AcceptAgain accept_again) {
+  if (stopped.load() || ec == boost::asio::error::operation_aborted) return false;
+  if (ec) {
+    std::fprintf(stderr, "%s: accept failed: %s\n", name, ec.message().c_str());
+    retry.expires_after(std::chrono::milliseconds(100));
+    retry.async_wait([&stopped, accept_again](const boost::system::error_code& wait_ec) {
+      if (!wait_ec && !stopped.load()) accept_again();
+    });
+    return false;
+  }
+  boost::system::error_code ignored;
+  socket.set_option(boost::asio::ip::tcp::no_delay(true), ignored);
+  return true;
 }
 
 /// "address:port" of a connected socket, "?" once it is gone.

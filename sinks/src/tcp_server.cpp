@@ -259,18 +259,8 @@ class TcpSession : public std::enable_shared_from_this<TcpSession> {
 
 void detail::TcpServerImpl::accept() {
   acceptor.async_accept([this](const error_code& ec, tcp::socket socket) {
-    if (stopped.load() || ec == asio::error::operation_aborted) return;
-    if (ec) {
-      // Out of file descriptors, say: try again shortly instead of spinning on the error.
-      std::fprintf(stderr, "mocapseg-tcp: accept failed: %s\n", ec.message().c_str());
-      accept_retry.expires_after(std::chrono::milliseconds(100));
-      accept_retry.async_wait([this](const error_code& wait_ec) {
-        if (!wait_ec && !stopped.load()) accept();
-      });
+    if (!take_accepted(ec, socket, stopped, accept_retry, "mocapseg-tcp", [this] { accept(); }))
       return;
-    }
-    error_code ignored;
-    socket.set_option(tcp::no_delay(true), ignored);  // an event is small and wanted now
     auto session = std::make_shared<TcpSession>(*this, std::move(socket));
     sessions.insert(session);
     client_count = sessions.size();

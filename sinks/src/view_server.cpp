@@ -367,18 +367,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
 void detail::ViewServerImpl::accept() {
   acceptor.async_accept([this](const error_code& ec, tcp::socket socket) {
-    if (stopped.load() || ec == asio::error::operation_aborted) return;
-    if (ec) {
-      // Out of file descriptors, say: try again shortly instead of spinning on the error.
-      std::fprintf(stderr, "mocapseg-view: accept failed: %s\n", ec.message().c_str());
-      accept_retry.expires_after(std::chrono::milliseconds(100));
-      accept_retry.async_wait([this](const error_code& wait_ec) {
-        if (!wait_ec && !stopped.load()) accept();
-      });
+    if (!take_accepted(ec, socket, stopped, accept_retry, "mocapseg-view", [this] { accept(); }))
       return;
-    }
     error_code ignored;
-    socket.set_option(tcp::no_delay(true), ignored);  // an update is small and wanted now
     if (options.send_buffer > 0)
       socket.set_option(asio::socket_base::send_buffer_size(options.send_buffer), ignored);
     auto session = std::make_shared<HttpSession>(*this, std::move(socket));
