@@ -230,6 +230,14 @@ struct Collected {
   }
 };
 
+/// Waits for the source to have handed out `frames` frames while connected, then stops it.
+void stop_after_frames(UsbFrameSource& source, std::int64_t frames) {
+  EXPECT_TRUE(eventually([&] { return source.status().frames == frames; }))
+      << source.status().last_error;
+  EXPECT_TRUE(source.status().connected);
+  source.stop();
+}
+
 UsbSourceOptions emulated_device(bool hotplug, std::chrono::milliseconds backoff) {
   UsbSourceOptions options;
   options.id = {0x1209, 0x0001};
@@ -263,10 +271,7 @@ TEST(UsbEmulated, DecodesTheFramesOfSeveralTransfersInFlightCountingGapAndBadCrc
   UsbFrameSource source(skeleton(), emulated_device(true, std::chrono::seconds(60)));
   Collected collected;
   source.start(collected.callback());
-  ASSERT_TRUE(eventually([&] { return source.status().frames == 9; }))
-      << source.status().last_error;
-  EXPECT_TRUE(source.status().connected);
-  source.stop();
+  stop_after_frames(source, 9);
 
   collected.expect_poses({1, 2, 3, 4, 6, 8, 9, 10, 11});
   const SourceStatus status = source.status();
@@ -298,10 +303,7 @@ TEST(UsbEmulated, ReconnectsWithBackoffAfterTheDeviceIsGone) {
   UsbFrameSource source(skeleton(), emulated_device(false, std::chrono::milliseconds(20)));
   Collected collected;
   source.start(collected.callback());
-  ASSERT_TRUE(eventually([&] { return source.status().frames == 6; }))
-      << source.status().last_error;
-  EXPECT_TRUE(source.status().connected);
-  source.stop();
+  stop_after_frames(source, 6);
 
   collected.expect_poses({1, 2, 3, 101, 102, 103});
   EXPECT_EQ(source.counters().connections, 2);
@@ -325,10 +327,7 @@ TEST(UsbEmulated, HotplugArrivalReconnectsAfterAnUnplug) {
 
   testbed.remove_with_uevent();
   testbed.replug_with_uevent();
-  ASSERT_TRUE(eventually([&] { return source.status().frames == 6; }))
-      << source.status().last_error;
-  EXPECT_TRUE(source.status().connected);
-  source.stop();
+  stop_after_frames(source, 6);
 
   collected.expect_poses({1, 2, 3, 101, 102, 103});
   EXPECT_EQ(source.counters().connections, 2);
@@ -353,10 +352,7 @@ TEST(UsbEmulated, WaitsForAnAbsentDeviceAndOpensItWhenItArrives) {
   EXPECT_FALSE(source.status().connected);
 
   testbed.replug_with_uevent();
-  ASSERT_TRUE(eventually([&] { return source.status().frames == 1; }))
-      << source.status().last_error;
-  EXPECT_TRUE(source.status().connected);
-  source.stop();
+  stop_after_frames(source, 1);
   collected.expect_poses({42});
 }
 
