@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "loopback_socket.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 #include "mocapseg/sinks/event_log.hpp"
 #include "mocapseg/sinks/fanout.hpp"
@@ -79,19 +80,8 @@ class CollectingSink : public EventSink {
 /// A blocking POSIX TCP client on 127.0.0.1 that splits what it receives into lines.
 class LineClient {
  public:
-  explicit LineClient(std::uint16_t port, int receive_buffer = 0) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw std::runtime_error("socket");
-    // Set before connect so the window is small from the start: a non-reader fills up sooner.
-    if (receive_buffer > 0)
-      ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(port);
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0)
-      throw std::runtime_error("connect");
-  }
+  explicit LineClient(std::uint16_t port, int receive_buffer = 0)
+      : fd_(testing::connect_loopback(port, receive_buffer)) {}
   ~LineClient() {
     if (fd_ >= 0) ::close(fd_);
   }

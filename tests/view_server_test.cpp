@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "data_paths.hpp"
+#include "loopback_socket.hpp"
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/frame_source.hpp"
 #include "mocapseg/runtime/live_session.hpp"
@@ -47,19 +48,8 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds lim
 /// A blocking TCP connection to 127.0.0.1 with bounded reads.
 class Connection {
  public:
-  explicit Connection(std::uint16_t port, int receive_buffer = 0) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw std::runtime_error("socket");
-    // Before connect, so the window is small from the start: a non-reader fills up sooner.
-    if (receive_buffer > 0)
-      ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(port);
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0)
-      throw std::runtime_error("connect");
-  }
+  explicit Connection(std::uint16_t port, int receive_buffer = 0)
+      : fd_(testing::connect_loopback(port, receive_buffer)) {}
   ~Connection() { ::close(fd_); }
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
