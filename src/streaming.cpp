@@ -1,6 +1,7 @@
 #include "mocapseg/streaming.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <future>
 #include <stdexcept>
@@ -125,6 +126,8 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamPar
       kinematics_(skeleton),
       extractor_(skeleton),
       positions_(3, kinematics_.joints()),
+      last_finite_(static_cast<std::size_t>(skeleton.channels), 0.0),
+      held_channels_(static_cast<std::size_t>(skeleton.channels), 0.0),
       angle_history_(static_cast<std::size_t>(params.history)),
       distance_history_(static_cast<std::size_t>(params.history)),
       angle_channel_(params_),
@@ -141,7 +144,7 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamPar
 const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
   events_.clear();
   timestamp_ = frame.timestamp;
-  kinematics_.pose(frame.channels, positions_);
+  kinematics_.pose(finite_channels(frame.channels), positions_);
   extractor_.compute(positions_, angles_row_, distances_row_);
   angle_history_.push_back(angles_row_);
   distance_history_.push_back(distances_row_);
@@ -196,6 +199,21 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   end.captured_at = timestamp_;
   events_.push_back(end);
   return events_;
+}
+
+const double* StreamingSegmenter::finite_channels(const double* channels) {
+  bool repaired = false;
+  for (std::size_t c = 0; c < last_finite_.size(); ++c) {
+    if (std::isfinite(channels[c])) {
+      last_finite_[c] = channels[c];
+    } else {
+      repaired = true;
+    }
+    held_channels_[c] = last_finite_[c];
+  }
+  if (!repaired) return channels;
+  ++repaired_frames_;
+  return held_channels_.data();
 }
 
 void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_angle) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -103,6 +104,25 @@ TEST_P(StreamingOnTake, SameInputGivesIdenticalEvents) {
     EXPECT_EQ(a[i].frame, b[i].frame);
     EXPECT_EQ(a[i].emitted_at, b[i].emitted_at);
   }
+}
+
+// A device's NaN must not end the stream or poison its windows: each non-finite value holds the
+// channel's last finite one, which is what the segmentation then equals.
+TEST_P(StreamingOnTake, NonFiniteValuesHoldTheLastFiniteOneAndAreCounted) {
+  Motion broken = motion_, held = motion_;
+  for (int t = 1000; t < 1003; ++t) {
+    broken.channels(t, 5) = std::numeric_limits<double>::quiet_NaN();
+    held.channels(t, 5) = motion_.channels(999, 5);
+  }
+  broken.channels(1500, 0) = std::numeric_limits<double>::infinity();
+  held.channels(1500, 0) = motion_.channels(1499, 0);
+  StreamingSegmenter repaired(skeleton_, params_), reference(skeleton_, params_);
+  (void)stream_take(skeleton_, broken, repaired);
+  (void)stream_take(skeleton_, held, reference);
+  EXPECT_EQ(repaired.repaired_frames(), 4);
+  EXPECT_EQ(reference.repaired_frames(), 0);
+  EXPECT_EQ(repaired.segments(), reference.segments());
+  EXPECT_GE(repaired.segments().size(), 2u);
 }
 
 // A live view draws what latest_curves() holds as curve_description() says: the CCFs (two, on

@@ -269,6 +269,10 @@ class Takes {
     std::cerr << "mocapseg: " << name_ << ": " << stats.frames_processed << " frames in "
               << seconds << " s, " << stats.frames_dropped << " dropped, "
               << stats.events_published << " events\n";
+    if (stats.frames_repaired > 0)
+      std::cerr << "mocapseg: " << name_ << ": " << stats.frames_repaired
+                << " frames had non-finite values; each such value held the channel's last "
+                   "finite one\n";
   }
 
   void on_frame(const Frame& frame) noexcept {

@@ -93,7 +93,9 @@ class StreamingSegmenter {
   /// Throws std::invalid_argument for a method without a streaming form (pca, ppca).
   StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params);
 
-  /// Consumes one frame; returns the events it caused (valid until the next call).
+  /// Consumes one frame; returns the events it caused (valid until the next call). A channel
+  /// value that is not finite (a device's NaN) takes that channel's last finite value (0 before
+  /// any), so one bad frame cannot poison the windows it enters; such frames are counted.
   const std::vector<BoundaryEvent>& push(const Frame& frame);
   /// Ends the stream: flushes the delayed steps and decides every boundary still pending.
   const std::vector<BoundaryEvent>& finish();
@@ -101,6 +103,8 @@ class StreamingSegmenter {
   /// The segmentation of the refined boundaries so far (after finish(): the whole take).
   [[nodiscard]] std::vector<Interval> segments() const;
   [[nodiscard]] int frames() const { return frames_; }
+  /// Frames pushed with a non-finite channel value, segmented with that value held.
+  [[nodiscard]] int repaired_frames() const { return repaired_frames_; }
   [[nodiscard]] const StreamParams& params() const { return params_; }
   /// Refinements started so far (each snapshots its neighbourhood: the one per-frame allocation
   /// besides events).
@@ -160,6 +164,9 @@ class StreamingSegmenter {
     int due = 0;
   };
 
+  /// `channels`, or their copy with each non-finite value replaced by the channel's last finite
+  /// one.
+  [[nodiscard]] const double* finite_channels(const double* channels);
   void add_candidate(const Candidate& candidate, bool from_angle);
   /// A score peak (recurrence, divergence): a new change, or the newest one moved or made final.
   void add_peak(const ScorePeakPicker::Update& update);
@@ -188,6 +195,8 @@ class StreamingSegmenter {
   Kinematics kinematics_;
   FeatureExtractor extractor_;
   JointPositions positions_;
+  std::vector<double> last_finite_, held_channels_;  // per channel; sized once
+  int repaired_frames_ = 0;
   FeatureRow angles_row_, distances_row_;
   RingBuffer<FeatureRow> angle_history_, distance_history_;
   FeatureChannel angle_channel_, distance_channel_;

@@ -67,7 +67,7 @@ void LiveSession::finish() {
 }
 
 SessionStats LiveSession::stats() const {
-  return {processed_.load(), ring_.dropped(), published_.load(),
+  return {processed_.load(), ring_.dropped(), published_.load(), repaired_.load(),
           first_handover_,    last_handover_,  last_processed_};
 }
 
@@ -110,6 +110,8 @@ void LiveSession::process(const FrameSlot& slot) {
   if (processed_.load(std::memory_order_relaxed) == 0) first_handover_ = slot.handed_over;
   last_handover_ = slot.handed_over;
   processed_.fetch_add(1, std::memory_order_relaxed);
+  repaired_.store(static_cast<std::uint64_t>(segmenter_.repaired_frames()),
+                  std::memory_order_relaxed);
   if (!events.empty()) publish(events);
   if (ring_.dropped() != dropped_reported_) publish_dropped();
 }

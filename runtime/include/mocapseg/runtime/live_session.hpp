@@ -41,6 +41,7 @@ struct SessionStats {
   std::uint64_t frames_processed = 0;
   std::uint64_t frames_dropped = 0;
   std::uint64_t events_published = 0;
+  std::uint64_t frames_repaired = 0;  ///< frames with non-finite values (StreamingSegmenter::push)
   double first_handover = 0;   ///< steady seconds of the first frame's handover
   double last_handover = 0;    ///< ... of the last one
   double last_processed = 0;   ///< when the last frame left the segmenter
@@ -90,6 +91,7 @@ class LiveSession {
   sinks::FrameTelemetry telemetry_;  // reused: sampling a frame allocates nothing
   double first_handover_ = 0, last_handover_ = 0, last_processed_ = 0;  // segmenter thread
   std::atomic<std::uint64_t> processed_{0};
+  std::atomic<std::uint64_t> repaired_{0};
   std::atomic<std::uint64_t> published_{0};
 };
 
