@@ -12,10 +12,13 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/multicast.hpp>
 #include <boost/asio/ip/udp.hpp>
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -346,6 +349,36 @@ TEST(LiveNetwork, NatNet3UnicastEndsWithReplaysSegmentation) {
 TEST(LiveNetwork, NatNet41UnicastEndsWithReplaysSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   expect_natnet_live_matches_replay({4, 1, 0, 0}, "net_natnet41");
+}
+
+// A bone whose streamed position is not finite is left out (it follows its parent) and named in
+// last_error; every frame still arrives, with finite channels.
+TEST(LiveNetwork, NatNetNonFinitePositionIsLeftOutAndNamed) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(asf_path());
+  auto poses = take_poses(skeleton);
+  poses.resize(60);
+  for (int f = 20; f < 30; ++f)
+    poses[static_cast<std::size_t>(f)][5].position.x() = std::numeric_limits<double>::quiet_NaN();
+  NatNetServer server(skeleton, {4, 1, 0, 0});
+  drivers::ReceiverOptions options;
+  options.port = server.port();
+  const auto receiver = drivers::make_natnet_receiver(skeleton, options);
+  std::atomic<int> frames{0}, non_finite{0};
+  receiver->start([&](const Frame& frame) {
+    for (int c = 0; c < skeleton.channels; ++c)
+      if (!std::isfinite(frame.channels[c])) ++non_finite;
+    ++frames;
+  });
+  ASSERT_TRUE(server.handshake(10s));
+  server.stream(poses);
+  std::this_thread::sleep_for(200ms);
+  receiver->stop();
+  EXPECT_EQ(frames.load(), 60) << receiver->status().last_error;
+  EXPECT_EQ(non_finite.load(), 0);
+  EXPECT_NE(receiver->status().last_error.find("segment 6 has a non-finite position"),
+            std::string::npos)
+      << receiver->status().last_error;
 }
 
 /// Whether this host delivers multicast on loopback (containers often do not route it).

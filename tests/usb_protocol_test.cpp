@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -144,6 +145,23 @@ TEST(UsbProtocol, ABadCrcDropsThatPacketOnlyAndCountsItsFrameDropped) {
   expect_poses(decode(decoder, stream), {1, 2, 4, 5});
   EXPECT_EQ(decoder.counters().bad_crc, 1);
   EXPECT_EQ(decoder.counters().dropped, 1);
+}
+
+TEST(UsbProtocol, ANonFiniteValueDropsThatPacketOnlyAndCountsItsFrameDropped) {
+  std::vector<std::uint8_t> stream;
+  for (std::uint32_t s = 1; s <= 5; ++s) {
+    std::vector<float> values = pose(s);
+    if (s == 2) values[1] = std::numeric_limits<float>::quiet_NaN();
+    if (s == 4) values[0] = -std::numeric_limits<float>::infinity();
+    std::vector<std::uint8_t> bytes;
+    encode_usb_frame(s, 1000ull * s, values, bytes);  // a valid CRC over a bad reading
+    stream.insert(stream.end(), bytes.begin(), bytes.end());
+  }
+  UsbFrameDecoder decoder(kChannels);
+  expect_poses(decode(decoder, stream), {1, 3, 5});
+  EXPECT_EQ(decoder.counters().bad_values, 2);
+  EXPECT_EQ(decoder.counters().bad_crc, 0);
+  EXPECT_EQ(decoder.counters().dropped, 2);
 }
 
 TEST(UsbProtocol, SequenceGapsCountAsDroppedFramesAcrossTheWrap) {

@@ -95,6 +95,10 @@ void ReceiverImpl::set_segment(int id, const float* position, const float* wxyz)
   const Eigen::Quaterniond q(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
   // An untracked NatNet bone comes as zeros; such a segment is left out (follows its parent).
   if (!(std::abs(q.norm() - 1.0) < kUnitTolerance)) return;
+  if (!std::isfinite(position[0]) || !std::isfinite(position[1]) || !std::isfinite(position[2])) {
+    report("segment " + std::to_string(id) + " has a non-finite position; left out");
+    return;
+  }
   poses_[b].orientation =
       Eigen::Quaterniond(axes * q.normalized().toRotationMatrix() * axes.transpose());
   poses_[b].position = axes * Eigen::Vector3f(position[0], position[1], position[2]).cast<double>();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -148,9 +149,16 @@ bool UsbFrameDecoder::next(UsbFrame& frame) noexcept {
       continue;
     }
     begin_ += packet_bytes_;
-    if (!accept_sequence(load_le<std::uint32_t>(packet + 8))) continue;
-    for (std::size_t i = 0; i < values_.size(); ++i)
+    bool finite = true;
+    for (std::size_t i = 0; i < values_.size(); ++i) {
       values_[i] = std::bit_cast<float>(load_le<std::uint32_t>(packet + 20 + 4 * i));
+      finite = finite && std::isfinite(values_[i]);
+    }
+    if (!finite) {
+      ++counters_.bad_values;
+      continue;
+    }
+    if (!accept_sequence(load_le<std::uint32_t>(packet + 8))) continue;
     frame.sequence = unwrapped_;
     frame.device_time = static_cast<double>(load_le<std::uint64_t>(packet + 12)) * 1e-6;
     frame.channels = values_;

@@ -373,6 +373,7 @@ void UsbSession::completed(libusb_transfer* transfer) noexcept {
 
 void UsbSession::deliver(const libusb_transfer& transfer) {
   const int before_bad = decoder_.counters().last_bad_channels;
+  const std::int64_t before_bad_values = decoder_.counters().bad_values;
   // Stamped on the host's clock when the transfer completed: the runtime measures latency
   // against that clock, and a device's clock is neither synchronised with it nor trusted.
   const double received = steady_seconds();
@@ -382,6 +383,9 @@ void UsbSession::deliver(const libusb_transfer& transfer) {
                                   received});
                   shared_.frames.fetch_add(1, std::memory_order_relaxed);
                 });
+  if (decoder_.counters().bad_values != before_bad_values)
+    report("device " + name_ + " sends non-finite channel values; " +
+           std::to_string(decoder_.counters().bad_values) + " packets dropped for them");
   if (decoder_.counters().last_bad_channels != before_bad)
     report("device " + name_ + " sends frames of " +
            std::to_string(decoder_.counters().last_bad_channels) + " channels; skeleton '" +
@@ -525,6 +529,7 @@ std::string UsbFrameSource::diagnostics() const {
   const UsbSourceCounters c = counters();
   return std::to_string(c.connections) + " connections; " + std::to_string(c.decoder.bad_crc) +
          " bad CRC, " + std::to_string(c.decoder.bad_header) + " bad header, " +
+         std::to_string(c.decoder.bad_values) + " bad values, " +
          std::to_string(c.decoder.duplicates) + " duplicate, " + std::to_string(c.decoder.late) +
          " late, " + std::to_string(c.decoder.garbage_bytes) + " garbage bytes, " +
          std::to_string(c.transfer_errors) + " transfer errors";

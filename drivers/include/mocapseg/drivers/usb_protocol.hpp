@@ -38,12 +38,15 @@ void encode_usb_frame(std::uint32_t sequence, std::uint64_t device_time_us,
                       std::span<const float> channels, std::vector<std::uint8_t>& out);
 
 /// What the decoder saw since construction or reset(); every packet it could frame is in exactly
-/// one of frames, bad_crc, bad_header, duplicates, late.
+/// one of frames, bad_crc, bad_header, bad_values, duplicates, late.
 struct UsbDecoderCounters {
   std::int64_t frames = 0;         ///< good packets handed out
   std::int64_t dropped = 0;        ///< sequence numbers skipped: frames the device sent, we lost
   std::int64_t bad_crc = 0;        ///< packets dropped for a CRC mismatch
   std::int64_t bad_header = 0;     ///< magic found but version, flags or channel count wrong
+  /// packets dropped for a channel value that is not finite (NaN, infinity): a valid CRC over
+  /// a device's bad reading; the sequence gap counts the frame dropped
+  std::int64_t bad_values = 0;
   std::int64_t duplicates = 0;     ///< a repeat of the last sequence number, discarded
   std::int64_t late = 0;           ///< older than the newest frame (reordered), discarded
   /// bytes skipped while looking for the magic, including the rest of a rejected packet
