@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
@@ -77,6 +78,16 @@ inline std::thread run_io_thread(boost::asio::io_context& io, const char* name) 
       }
     }
   });
+}
+
+/// Hands `handler` to the io thread from any thread. A bad_alloc loses this one handler (a
+/// server misses one event) rather than the process.
+template <class Handler>
+void post_or_drop(boost::asio::io_context& io, Handler handler) noexcept {
+  try {
+    boost::asio::post(io, std::move(handler));
+  } catch (...) {
+  }
 }
 
 using WorkGuard = boost::asio::executor_work_guard<boost::asio::io_context::executor_type>;

@@ -306,11 +306,8 @@ TcpEventServer::~TcpEventServer() { stop(); }
 
 void TcpEventServer::deliver(const EventPtr& event) noexcept {
   if (impl_->stopped.load()) return;
-  try {
-    detail::TcpServerImpl* impl = impl_.get();
-    asio::post(impl->io, [impl, event] { impl->on_event(event); });
-  } catch (...) {  // bad_alloc: this server misses one event rather than the process dying
-  }
+  detail::TcpServerImpl* impl = impl_.get();
+  detail::post_or_drop(impl->io, [impl, event] { impl->on_event(event); });
 }
 
 void TcpEventServer::stop() noexcept {

@@ -578,11 +578,8 @@ ViewServer::~ViewServer() { stop(); }
 
 void ViewServer::deliver(const EventPtr& event) noexcept {
   if (impl_->stopped.load()) return;
-  try {
-    detail::ViewServerImpl* impl = impl_.get();
-    asio::post(impl->io, [impl, event] { impl->on_event(event); });
-  } catch (...) {  // bad_alloc: the pages miss one event rather than the process dying
-  }
+  detail::ViewServerImpl* impl = impl_.get();
+  detail::post_or_drop(impl->io, [impl, event] { impl->on_event(event); });
 }
 
 int ViewServer::begin_take(const TakeStart& start) {
