@@ -159,24 +159,14 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
   }
   // Every detector runs the CCF channels: their levels decide which side a too-short segment
   // merges into (offline does the same); only the paper's detector takes their cuts.
-  const auto angle_cut = angle_channel_.push(angles_row_);
-  const auto distance_cut = distance_channel_.push(distances_row_);
-  if (!uses_score_peaks(params_)) {
-    if (angle_cut) add_candidate(*angle_cut, true);
-    if (distance_cut) add_candidate(*distance_cut, false);
-  }
+  add_cuts(angle_channel_.push(angles_row_), distance_channel_.push(distances_row_));
   refine_ready(false);
   return events_;
 }
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   events_.clear();
-  const auto angle_cut = angle_channel_.finish();
-  const auto distance_cut = distance_channel_.finish();
-  if (!uses_score_peaks(params_)) {
-    if (angle_cut) add_candidate(*angle_cut, true);
-    if (distance_cut) add_candidate(*distance_cut, false);
-  }
+  add_cuts(angle_channel_.finish(), distance_channel_.finish());
   if (needs_recurrence_score(params_)) {
     const auto append = [this](double value) { on_recurrence_score(value); };
     for (const auto& score : recurrence_.finish()) novelty_curve_.add(score, append);
@@ -199,6 +189,13 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   end.captured_at = timestamp_;
   events_.push_back(end);
   return events_;
+}
+
+void StreamingSegmenter::add_cuts(const std::optional<Candidate>& angle,
+                                  const std::optional<Candidate>& distance) {
+  if (uses_score_peaks(params_)) return;
+  if (angle) add_candidate(*angle, true);
+  if (distance) add_candidate(*distance, false);
 }
 
 const double* StreamingSegmenter::finite_channels(const double* channels) {

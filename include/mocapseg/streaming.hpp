@@ -168,6 +168,8 @@ class StreamingSegmenter {
   /// one.
   [[nodiscard]] const double* finite_channels(const double* channels);
   void add_candidate(const Candidate& candidate, bool from_angle);
+  /// The CCF channels' cuts of one frame, taken by the paper's detector only.
+  void add_cuts(const std::optional<Candidate>& angle, const std::optional<Candidate>& distance);
   /// A score peak (recurrence, divergence): a new change, or the newest one moved or made final.
   void add_peak(const ScorePeakPicker::Update& update);
   void set_pending(Change& change);
