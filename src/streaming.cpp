@@ -309,21 +309,28 @@ int StreamingSegmenter::confidence_start_before(std::size_t index) const {
   return previous.refined ? previous.frame : previous.pending.frames.end + 1;
 }
 
+bool StreamingSegmenter::settled(const Change& change) const {
+  if (change.refined || change.job.valid()) return true;
+  // A score peak is settled once final; the paper's cuts once none joined for S frames.
+  return uses_score_peaks(params_) ? change.final
+                                   : frames_ - 1 - change.last_update >= params_.stable_frames;
+}
+
 void StreamingSegmenter::refine_ready(bool at_end) {
   const int now = frames_ - 1;
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& change = changes_[k];
     if (change.refined || change.job.valid()) continue;
+    const bool last = k + 1 == changes_.size();
     const int left_length = change.pending.frames.start - confidence_start_before(k);
-    const int right_end = k + 1 < changes_.size() ? changes_[k + 1].pending.frames.start - 1 : now;
+    const int right_end = last ? now : changes_[k + 1].pending.frames.start - 1;
     const int right_length = right_end - change.pending.frames.end;
-    // The take's first frame bounds the first region: it cannot grow, so it need not.
-    const bool left_ready = left_length >= params_.min_side || confidence_start_before(k) == 0;
-    // A score peak is settled once final; the paper's cuts once none joined for S frames.
-    const bool settled = uses_score_peaks(params_)
-                             ? change.final
-                             : now - change.last_update >= params_.stable_frames;
-    const bool stable = settled && left_ready && right_length >= params_.min_side;
+    // A side bounded by a settled neighbour (or the take's first frame) cannot grow: waiting for
+    // L frames there would wait for ever (two changes closer than 2 L + their pending regions).
+    const bool left_ready = left_length >= params_.min_side || k == 0 || settled(changes_[k - 1]);
+    const bool right_ready =
+        right_length >= params_.min_side || (!last && settled(changes_[k + 1]));
+    const bool stable = settled(change) && left_ready && right_ready;
     if (!stable && !at_end) continue;
     refine(change, right_end);
   }

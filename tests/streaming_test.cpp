@@ -171,6 +171,33 @@ TEST_P(StreamingOnTake, EverySegmentAtTheEndIsAtLeastTheMinimumLong) {
     EXPECT_GE(s.length(), params_.segmenter.coarse.min_segment) << s.start << ".." << s.end;
 }
 
+// Two changes whose pending regions leave less than L frames between them bound each other's
+// side: the side cannot grow, so refinement must not wait for it (it waited to the end of the
+// take: 86_01's paper stream refined five boundaries there, one 35 s late).
+TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/86.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/86_01.amc"), skeleton);
+  StreamingSegmenter segmenter(skeleton, params_);
+  const auto events = stream_take(skeleton, motion, segmenter);
+  const int last_frame = motion.frames() - 1;
+  // Near the end: the provisional delay, S, L, a pending region and the refinement delay.
+  const int near_end = last_frame - static_cast<int>(4 * kCmuFps);
+  std::map<int, int> provisional_at;  // id -> frame
+  std::set<int> decided_before_end;
+  for (const BoundaryEvent& e : events) {
+    if (e.type == EventType::provisional) provisional_at[e.id] = e.frame;
+    else if (e.type != EventType::end && e.emitted_at < last_frame) decided_before_end.insert(e.id);
+  }
+  int checked = 0;
+  for (const auto& [id, frame] : provisional_at) {
+    if (frame >= near_end) continue;
+    ++checked;
+    EXPECT_TRUE(decided_before_end.count(id)) << "boundary " << id << " at " << frame
+                                              << " waited for the end of the take";
+  }
+  EXPECT_GE(checked, 4);
+}
+
 // Offline is the stream run to its end: a scale-free detector's stream decides exactly the
 // pending regions (score peaks and their windows) that the offline segmenter builds.
 class StreamingScoreDetector : public StreamingOnTake {};

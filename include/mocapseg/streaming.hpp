@@ -178,6 +178,8 @@ class StreamingSegmenter {
   void on_recurrence_score(double value);
   /// One value of the detector's score curve (per frame, in order), to the peak picker.
   void on_detector_score(double value);
+  /// No candidate can join it any more (or it is being, or has been, refined).
+  [[nodiscard]] bool settled(const Change& change) const;
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
   void apply_refinements(bool all);
