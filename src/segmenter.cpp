@@ -105,9 +105,10 @@ Segmentation segment_barbic(const TakeFeatures& features, const SegmenterParams&
 
 }  // namespace
 
-Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params) {
+Segmentation detect_changes(const TakeFeatures& features, const SegmenterParams& params) {
   if (params.method == Method::pca || params.method == Method::ppca)
-    return segment_barbic(features, params);
+    throw std::invalid_argument("detect_changes: method '" + to_string(params.method) +
+                                "' has no separate detection stage");
   Segmentation result;
   result.frames = features.frames();
   result.angle_ccf = compute_ccf(features.angles, params.ccf);
@@ -126,6 +127,13 @@ Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& p
         score_peaks(result.score, score_peak_picker(params));
     result.regions = build_fused_regions(result.angle_candidates, result.frames);
   }
+  return result;
+}
+
+Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params) {
+  if (params.method == Method::pca || params.method == Method::ppca)
+    return segment_barbic(features, params);
+  Segmentation result = detect_changes(features, params);
   result.boundaries = refine_boundaries(features, result.regions, params.refine);
   std::sort(result.boundaries.begin(), result.boundaries.end());
   result.boundaries = merge_short_segments(result, params.coarse.min_segment);

@@ -174,6 +174,26 @@ TEST(Cli, CompareNeedsTruthAndKnownMethods) {
   EXPECT_NE(run.output.find("sideways"), std::string::npos) << run.output;
 }
 
+TEST(Cli, StabilityReportsWhenEachBoundarySettlesAndRecordsItsParameters) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const CliRun run = run_cli("stability " + take_args(testing::data_path("cmu/13_30.amc")) +
+                             " --frames 1500 --methods recurrence --step 60 --format json"
+                             " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto json = nlohmann::json::parse(run.output);
+  EXPECT_EQ(json["step"], 60);
+  ASSERT_EQ(json["takes"].size(), 1u);
+  const auto& take = json["takes"][0];
+  EXPECT_EQ(take["method"], "recurrence");
+  EXPECT_EQ(take["params"]["method"], "recurrence");
+  ASSERT_GE(take["boundaries"].size(), 2u) << run.output;
+  for (const auto& b : take["boundaries"]) {
+    EXPECT_GT(b["stable_from"].get<int>(), b["frame"].get<int>());
+    EXPECT_LE(b["stable_from"].get<int>(), 1500);
+  }
+  EXPECT_NE(run_cli("stability --methods paper").exit_code, 0);  // no take given
+}
+
 TEST(Cli, UnknownOptionValueIsRejected) {
   const CliRun run = run_cli("segment --asf a --amc b --refine sideways");
   EXPECT_NE(run.exit_code, 0);

@@ -1,13 +1,17 @@
 #include "compare_command.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <iostream>
 #include <string>
 #include <vector>
 
 #include "mocapseg/evaluation.hpp"
+#include "mocapseg/percentile.hpp"
 #include "mocapseg/segmenter.hpp"
+#include "mocapseg/stability.hpp"
 #include "options.hpp"
 #include "takes.hpp"
 
@@ -107,15 +111,6 @@ struct CompareCommand {
     c->callback([this] { run(); });
   }
 
-  [[nodiscard]] std::vector<SuiteEntry> entries() const {
-    if (suite.empty() && (take.asf.empty() || take.amc.empty() || truth.empty()))
-      throw CLI::ValidationError("compare needs --asf, --amc and --truth, or --suite");
-    std::vector<SuiteEntry> list = suite.empty() ? std::vector<SuiteEntry>{{take, truth}}
-                                                 : read_suite(suite);
-    for (SuiteEntry& entry : list) entry.take.frames = take.frames;
-    return list;
-  }
-
   void run() const {
     std::vector<SegmenterParams> params;
     for (const std::string& name : methods) {
@@ -124,7 +119,7 @@ struct CompareCommand {
     }
     std::vector<CompareRow> rows;
     print_header();
-    for (const SuiteEntry& entry : entries()) {
+    for (const SuiteEntry& entry : selected_takes(take, truth, suite, true, "compare")) {
       const LoadedTake loaded = load_take(entry.take);
       const Truth labels = read_truth(entry.truth, loaded.features.frames());
       for (const SegmenterParams& p : params) {
@@ -136,12 +131,78 @@ struct CompareCommand {
   }
 };
 
+/// `mocapseg stability`: each method's detection stage on growing prefixes of each take.
+struct StabilityCommand {
+  TakeOptions take;
+  SegmenterOptions segmenter;
+  std::string suite;
+  std::vector<std::string> methods{"paper", "recurrence", "divergence"};
+  PrefixStabilityParams stability;
+  std::string format = "table";
+
+  void add_to(CLI::App& app) {
+    CLI::App* c = app.add_subcommand(
+        "stability", "how causal each change detector is: its detection stage re-run on growing "
+                     "prefixes of a take; when each boundary of the whole take appears for good, "
+                     "and which ones some prefix announces that the whole take does not");
+    add_take_options(*c, take, false);
+    segmenter.add_to(*c);
+    c->add_option("--suite", suite, "file of 'ASF AMC TRUTH' lines")->check(CLI::ExistingFile);
+    c->add_option("--methods", methods, "change detectors, comma-separated")
+        ->delimiter(',')->capture_default_str();
+    c->add_option("--step", stability.step, "frames between prefixes")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    c->add_option("--tolerance", stability.tolerance,
+                  "a prefix's change this close to a whole-take one is that change, frames")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    c->add_option("--format", format, "table | json")
+        ->check(CLI::IsMember({"table", "json"}))->capture_default_str();
+    c->callback([this] { run(); });
+  }
+
+  void run() const {
+    nlohmann::json takes = nlohmann::json::array();
+    if (format == "table")
+      std::printf("%-8s %-10s %7s %9s %9s %9s\n", "take", "method", "changes", "median s",
+                  "max s", "transient");
+    for (const SuiteEntry& entry : selected_takes(take, "", suite, false, "stability")) {
+      const LoadedTake loaded = load_take(entry.take);
+      for (const std::string& name : methods) {
+        SegmenterParams params = segmenter.params();
+        params.method = parse_method(name);
+        const PrefixStability result = prefix_stability(loaded.features, params, stability);
+        std::vector<double> delays;
+        nlohmann::json boundaries = nlohmann::json::array();
+        for (const StableBoundary& b : result.boundaries) {
+          delays.push_back((b.stable_from - b.frame) / kCmuFps);
+          boundaries.push_back({{"frame", b.frame}, {"stable_from", b.stable_from}});
+        }
+        const double median = delays.empty() ? 0 : percentile(delays, 0.5);
+        const double max = delays.empty() ? 0 : *std::max_element(delays.begin(), delays.end());
+        if (format == "table")
+          std::printf("%-8s %-10s %7zu %9.2f %9.2f %9zu\n", loaded.name.c_str(), name.c_str(),
+                      result.boundaries.size(), median, max, result.transient.size());
+        takes.push_back({{"take", loaded.name}, {"method", name}, {"frames", loaded.features.frames()},
+                         {"prefixes", result.prefixes}, {"boundaries", boundaries},
+                         {"transient", result.transient}, {"median_delay_s", median},
+                         {"max_delay_s", max}, {"params", to_json(params)}});
+      }
+    }
+    if (format == "json")
+      std::cout << nlohmann::json{{"step", stability.step}, {"tolerance", stability.tolerance},
+                                  {"takes", takes}}.dump()
+                << '\n';
+  }
+};
+
 }  // namespace
 
 void register_compare_command(CLI::App& app) {
-  // CLI11 keeps pointers to the command's fields: it lives as long as the process.
+  // CLI11 keeps pointers to the commands' fields: they live as long as the process.
   static CompareCommand compare;
   compare.add_to(app);
+  static StabilityCommand stability;
+  stability.add_to(app);
 }
 
 }  // namespace mocapseg::cli

@@ -1,4 +1,5 @@
 // mocapseg compare: several segmenters on the same takes, scored the same way, in one table.
+// mocapseg stability: how each change detector's boundaries settle as a take goes on.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,5 +1,7 @@
 #include "takes.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -39,6 +41,24 @@ std::vector<SuiteEntry> read_suite(const std::string& path) {
   }
   if (entries.empty()) throw std::runtime_error(path + ": no takes listed");
   return entries;
+}
+
+std::vector<SuiteEntry> selected_takes(const TakeOptions& take, const std::string& truth,
+                                       const std::string& suite, bool needs_truth,
+                                       const std::string& command) {
+  if (suite.empty() && (take.asf.empty() || take.amc.empty() || (needs_truth && truth.empty())))
+    throw CLI::ValidationError(command + " needs --asf, --amc" + (needs_truth ? " and --truth" : "") +
+                               ", or --suite");
+  std::vector<SuiteEntry> list;
+  if (suite.empty()) {
+    SuiteEntry& entry = list.emplace_back();
+    entry.take = take;
+    entry.truth = truth;
+  } else {
+    list = read_suite(suite);
+  }
+  for (SuiteEntry& entry : list) entry.take.frames = take.frames;
+  return list;
 }
 
 }  // namespace mocapseg::cli

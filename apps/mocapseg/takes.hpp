@@ -29,4 +29,12 @@ struct SuiteEntry {
 /// Throws std::runtime_error `path:line: ...` on a malformed line, or when it lists no take.
 [[nodiscard]] std::vector<SuiteEntry> read_suite(const std::string& path);
 
+/// The takes a multi-take command runs on: every take of `suite`, or the one of `take` (with
+/// `truth`, when `needs_truth`). `take.frames` applies to each. Throws CLI::ValidationError
+/// naming `command` when neither is given.
+[[nodiscard]] std::vector<SuiteEntry> selected_takes(const TakeOptions& take,
+                                                     const std::string& truth,
+                                                     const std::string& suite, bool needs_truth,
+                                                     const std::string& command);
+
 }  // namespace mocapseg::cli

@@ -68,4 +68,9 @@ struct Segmentation {
 
 [[nodiscard]] Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params);
 
+/// The detection stage alone (paper, recurrence, divergence): CCFs, candidates, score and
+/// regions, no refinement or verification. Throws std::invalid_argument for pca and ppca.
+[[nodiscard]] Segmentation detect_changes(const TakeFeatures& features,
+                                          const SegmenterParams& params);
+
 }  // namespace mocapseg
