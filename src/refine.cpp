@@ -1,6 +1,9 @@
 #include "mocapseg/refine.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <tuple>
+#include <utility>
 #include <stdexcept>
 
 namespace mocapseg {
@@ -8,14 +11,17 @@ namespace mocapseg {
 RefineMode parse_refine_mode(const std::string& name) {
   if (name == "halves") return RefineMode::halves;
   if (name == "likelihood") return RefineMode::likelihood;
+  if (name == "nearest") return RefineMode::nearest;
   if (name == "none") return RefineMode::none;
-  throw std::invalid_argument("unknown refine mode '" + name + "' (halves, likelihood, none)");
+  throw std::invalid_argument("unknown refine mode '" + name +
+                              "' (halves, likelihood, nearest, none)");
 }
 
 std::string to_string(RefineMode mode) {
   switch (mode) {
     case RefineMode::halves: return "halves";
     case RefineMode::likelihood: return "likelihood";
+    case RefineMode::nearest: return "nearest";
     case RefineMode::none: return "none";
   }
   return "?";
@@ -92,6 +98,31 @@ std::vector<double> frame_log_densities(const Gmm& model, const FeatureMatrix& f
   return densities;
 }
 
+/// Per frame of `rows`, minus the distance to its nearest pose among the `training` rows: the
+/// log-density of a nearest-neighbour model, up to the terms every frame shares.
+std::vector<double> frame_nearest_scores(const FeatureMatrix& features, const Interval& training,
+                                         const Interval& rows) {
+  std::vector<double> scores;
+  scores.reserve(static_cast<std::size_t>(rows.length()));
+  const auto model = features.middleRows(training.start, training.length());
+  for (int t = rows.start; t <= rows.end; ++t)
+    scores.push_back(-std::sqrt((model.rowwise() - features.row(t)).rowwise().squaredNorm().minCoeff()));
+  return scores;
+}
+
+/// Per-frame scores of one feature set under the left and right neighbours' models.
+std::pair<std::vector<double>, std::vector<double>> side_scores(const FeatureMatrix& features,
+                                                                const Interval& left,
+                                                                const Interval& right,
+                                                                const Interval& pending,
+                                                                const RefineParams& params) {
+  if (params.mode == RefineMode::nearest)
+    return {frame_nearest_scores(features, left, pending),
+            frame_nearest_scores(features, right, pending)};
+  return {frame_log_densities(fit_rows(features, left, params.gmm), features, pending),
+          frame_log_densities(fit_rows(features, right, params.gmm), features, pending)};
+}
+
 }  // namespace
 
 int refine_one(const Interval& pending, const PendingLikelihoods& likelihoods, RefineMode mode,
@@ -99,7 +130,8 @@ int refine_one(const Interval& pending, const PendingLikelihoods& likelihoods, R
   if (pending.empty()) return provisional;
   switch (mode) {
     case RefineMode::halves: return refine_by_halves(pending, likelihoods);
-    case RefineMode::likelihood: return refine_by_likelihood(pending, likelihoods);
+    case RefineMode::likelihood:
+    case RefineMode::nearest: return refine_by_likelihood(pending, likelihoods);
     case RefineMode::none: return provisional;
   }
   return provisional;
@@ -117,14 +149,10 @@ std::vector<int> refine_boundaries(const TakeFeatures& features, const Regions& 
     const Interval left = training_rows(regions.confidence[k], true, params.context);
     const Interval right = training_rows(regions.confidence[k + 1], false, params.context);
     PendingLikelihoods l;
-    l.angle_left = frame_log_densities(fit_rows(features.angles, left, params.gmm),
-                                       features.angles, pending.frames);
-    l.angle_right = frame_log_densities(fit_rows(features.angles, right, params.gmm),
-                                        features.angles, pending.frames);
-    l.distance_left = frame_log_densities(fit_rows(features.distances, left, params.gmm),
-                                          features.distances, pending.frames);
-    l.distance_right = frame_log_densities(fit_rows(features.distances, right, params.gmm),
-                                           features.distances, pending.frames);
+    std::tie(l.angle_left, l.angle_right) =
+        side_scores(features.angles, left, right, pending.frames, params);
+    std::tie(l.distance_left, l.distance_right) =
+        side_scores(features.distances, left, right, pending.frames, params);
     boundaries.push_back(refine_one(pending.frames, l, params.mode, pending.provisional));
   }
   return boundaries;

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+
 #include "mocapseg/refine.hpp"
+#include "synthetic_features.hpp"
 
 namespace mocapseg {
 namespace {
@@ -101,6 +105,39 @@ TEST(Refinement, HalvesCanOnlySayStartMiddleOrEnd) {
   EXPECT_EQ(refine_one(pending, step_likelihoods(100, 100), RefineMode::halves, 1010), 1100);
   EXPECT_EQ(refine_one(pending, step_likelihoods(100, 0), RefineMode::halves, 1010), 1000);
   EXPECT_EQ(refine_one(pending, step_likelihoods(100, 37), RefineMode::none, 1010), 1010);
+}
+
+// A cyclic behaviour, then another in other dimensions, changing at frame 1537 inside the
+// pending region 1500..1599: both model-based splits find it to within a cycle's noise.
+TEST(Refinement, LikelihoodAndNearestPoseSplitsFindACyclicChange) {
+  constexpr int kChange = 1537;
+  const TakeFeatures f = synthetic(
+      3000,
+      [](int t, int d) {
+        const double phase = 2 * M_PI * t / 100.0;
+        const int plane = t < kChange ? 0 : 2;
+        if (d == plane) return std::cos(phase);
+        if (d == plane + 1) return std::sin(phase);
+        return 0.0;
+      },
+      [](int, int) { return 0.05; });
+  Regions regions;
+  regions.confidence = {{0, 1499}, {1600, 2999}};
+  regions.pending = {{{1500, 1599}, 1550, true, true}};
+  for (const RefineMode mode : {RefineMode::likelihood, RefineMode::nearest}) {
+    RefineParams params;
+    params.mode = mode;
+    params.context = 240;
+    const std::vector<int> boundaries = refine_boundaries(f, regions, params);
+    ASSERT_EQ(boundaries.size(), 1u);
+    EXPECT_NEAR(boundaries[0], kChange, 3) << to_string(mode);
+  }
+}
+
+TEST(Refinement, NearestIsANamedMode) {
+  EXPECT_EQ(parse_refine_mode("nearest"), RefineMode::nearest);
+  EXPECT_EQ(to_string(RefineMode::nearest), "nearest");
+  EXPECT_THROW((void)parse_refine_mode("nearby"), std::invalid_argument);
 }
 
 }  // namespace

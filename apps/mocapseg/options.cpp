@@ -96,7 +96,7 @@ void SegmenterOptions::add_to(CLI::App& c) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--keep-unpaired", p.regions.keep_unpaired,
                "keep boundaries only one feature set finds")->capture_default_str();
-  c.add_option("--refine", refine_, "pending-region refinement: halves | likelihood | none")
+  c.add_option("--refine", refine_, "pending-region refinement: halves | likelihood | nearest | none")
       ->capture_default_str();
   c.add_option("--components", p.refine.gmm.components, "GMM components M")
       ->check(CLI::PositiveNumber)->capture_default_str();

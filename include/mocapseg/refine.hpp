@@ -14,6 +14,8 @@ namespace mocapseg {
 enum class RefineMode {
   halves,      ///< paper Table 2: each half of the pending region goes to one neighbour
   likelihood,  ///< the split frame maximising the summed log-likelihood of both feature sets
+  nearest,     ///< the same split, each frame scored by its distance to the nearest pose of
+               ///< each neighbour (both feature sets)
   none,        ///< keep the provisional frame
 };
 [[nodiscard]] RefineMode parse_refine_mode(const std::string& name);
