@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Measures each decision on METHOD.md's open points against its alternatives, on every labelled
-# shared take with otherwise default parameters. Output: the tables of docs/open-points.md.
+# shared take with the paper's detector and otherwise default parameters. Output: the tables of docs/open-points.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cli=./build/mocapseg
 [ -x $cli ] || bash scripts/build.sh
+# The open points are the paper's: each runs its detector, with the refinement it was measured
+# with (the likelihood split over whole confidence regions), whatever the current defaults.
+paper=(--method paper --refine likelihood --gmm-context 0)
 run() {
   echo "### $1"
   echo '```'
   shift
-  $cli eval --suite bench/takes.txt "$@"
+  $cli eval --suite bench/takes.txt "${paper[@]}" "$@"
   echo '```'
 }
-run "defaults"
+run "the paper's detector, likelihood split (every row below starts from it)"
 run "eq. (8) literal: C = A^T A without 1/m" --scatter-over-frames 0
 run "coarse test: |z_new - zmean| > tval" --run-test deviation
 run "coarse test: |zstd - zmean| > tval, as printed" --run-test literal

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "data_paths.hpp"
 
@@ -196,6 +197,23 @@ TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
                                               << " waited for the end of the take";
   }
   EXPECT_GE(checked, 4);
+}
+
+// With the defaults (the recurrence detector, the nearest-pose split over 2 s of each side),
+// offline is the stream run to its end: the same segments, to the frame.
+TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  for (const auto& [asf, amc] : {std::pair{"cmu/13.asf", "cmu/13_30.amc"},
+                                 std::pair{"cmu/86.asf", "cmu/86_01.amc"}}) {
+    const Skeleton skeleton = read_asf(testing::data_path(asf));
+    const Motion motion = read_amc(testing::data_path(amc), skeleton);
+    const StreamParams params;
+    StreamingSegmenter segmenter(skeleton, params);
+    (void)stream_take(skeleton, motion, segmenter);
+    const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
+    EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries) << amc;
+    EXPECT_GE(offline.boundaries.size(), 4u) << amc;
+  }
 }
 
 // Offline is the stream run to its end: a scale-free detector's stream decides exactly the

@@ -22,13 +22,18 @@ enum class RefineMode {
 [[nodiscard]] std::string to_string(RefineMode mode);
 
 struct RefineParams {
-  /// Default: the likelihood split. Table 2's halves can only put a boundary at the start, middle
-  /// or end of a pending region; docs/open-points.md compares both on the labelled takes.
-  RefineMode mode = RefineMode::likelihood;
+  /// Default: the nearest-pose split. A cyclic behaviour's poses lie on a loop that a 3-component
+  /// GMM smears over; the nearest pose of each neighbour says which one a frame continues. On the
+  /// labelled takes it places the recurrence detector's boundaries closer to the human cuts than
+  /// the likelihood split does on every take (README). Table 2's halves can only put a boundary
+  /// at the start, middle or end of a pending region (docs/open-points.md).
+  RefineMode mode = RefineMode::nearest;
   GmmParams gmm;
-  /// Frames of a confidence region nearest the pending region that train its GMM; 0 = the whole
-  /// region (the paper). A bound keeps refinement cost independent of segment length.
-  int context = 0;
+  /// Frames of a confidence region nearest the pending region that model it (2 s); 0 = the whole
+  /// region (the paper). The streaming segmenter's bound (StreamParams::context), so offline is
+  /// the stream run to its end; it also keeps the cost independent of segment length, and models
+  /// a behaviour as it is next to the boundary rather than as it drifted far from it.
+  int context = 240;
 };
 
 /// Table 2 for one half X: true if it belongs to region k, false for k+1. Arguments are

@@ -33,7 +33,7 @@ enum class Method {
 [[nodiscard]] std::string to_string(Method method);
 
 struct SegmenterParams {
-  Method method = Method::paper;
+  Method method = Method::recurrence;
   CcfParams ccf;
   DivergenceParams divergence;
   RecurrenceParams recurrence;
