@@ -60,7 +60,9 @@ int refine_by_halves(const Interval& pending, const PendingLikelihoods& l) {
   return pending.start + static_cast<int>(middle);
 }
 
-int refine_by_likelihood(const Interval& pending, const PendingLikelihoods& l) {
+/// The likelihood and nearest-pose splits: the frame b maximising the per-frame scores of the
+/// left neighbour before b plus those of the right neighbour from b on.
+int split_maximising_score(const Interval& pending, const PendingLikelihoods& l) {
   const auto n = static_cast<std::size_t>(pending.length());
   // score(b) = sum_{i<b} left_i + sum_{i>=b} right_i; start from b = 0 and add left_i - right_i.
   double score = 0;
@@ -131,7 +133,7 @@ int refine_one(const Interval& pending, const PendingLikelihoods& likelihoods, R
   switch (mode) {
     case RefineMode::halves: return refine_by_halves(pending, likelihoods);
     case RefineMode::likelihood:
-    case RefineMode::nearest: return refine_by_likelihood(pending, likelihoods);
+    case RefineMode::nearest: return split_maximising_score(pending, likelihoods);
     case RefineMode::none: return provisional;
   }
   return provisional;

@@ -42,8 +42,9 @@ struct RefineParams {
 [[nodiscard]] bool half_belongs_to_left(double a_left, double a_right, double d_left,
                                         double d_right);
 
-/// Per-frame log-likelihood under the left and right neighbours of one pending region, summed
-/// over both feature sets. left[i], right[i] are for frame pending.start + i.
+/// Per-frame scores under the left and right neighbours of one pending region, per feature set:
+/// log-likelihoods under their GMMs (likelihood, halves) or minus the distance to their nearest
+/// pose (nearest). left[i], right[i] are for frame pending.start + i.
 struct PendingLikelihoods {
   std::vector<double> angle_left, angle_right, distance_left, distance_right;
 };
