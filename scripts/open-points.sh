@@ -6,12 +6,14 @@ cd "$(dirname "$0")/.."
 cli=./build/mocapseg
 [ -x $cli ] || bash scripts/build.sh
 # The open points are the paper's: each runs its detector, with the refinement it was measured
-# with (the likelihood split over whole confidence regions), whatever the current defaults.
-paper=(--method paper --refine likelihood --gmm-context 0)
+# with (the likelihood split over whole confidence regions) unless the row sets its own,
+# whatever the current defaults.
 run() {
   echo "### $1"
   echo '```'
   shift
+  local paper=(--method paper --gmm-context 0)
+  [[ " $* " == *" --refine "* ]] || paper+=(--refine likelihood)
   $cli eval --suite bench/takes.txt "${paper[@]}" "$@"
   echo '```'
 }
