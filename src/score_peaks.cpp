@@ -16,28 +16,38 @@ int clamped_half_width(int min_separation, int max_half_width) {
   return std::min(max_half_width, checked_separation(min_separation) - 1);
 }
 
+int clamped_confirmation(int min_separation, int confirmation) {
+  const int longest = checked_separation(min_separation) - 1;
+  return confirmation >= 1 && confirmation <= longest ? confirmation : longest;
+}
+
 }  // namespace
 
-ScorePeakPicker::ScorePeakPicker(double threshold, int min_separation, int max_half_width)
+ScorePeakPicker::ScorePeakPicker(double threshold, int min_separation, int max_half_width,
+                                 int confirmation)
     : threshold_(threshold),
       min_separation_(checked_separation(min_separation)),
       max_half_width_(clamped_half_width(min_separation, max_half_width)),
-      delay_(min_separation_ - 1),
-      values_(static_cast<std::size_t>(delay_ + max_half_width_ + 1)) {}
+      confirmation_(clamped_confirmation(min_separation, confirmation)),
+      delay_(std::max(confirmation_, max_half_width_)),
+      // The values a new peak is weighed against, or those a final one's window reaches.
+      values_(static_cast<std::size_t>(std::max(min_separation_, delay_ + max_half_width_ + 1))) {}
 
 std::optional<ScorePeakPicker::Update> ScorePeakPicker::push(double value) {
   values_.push_back(value);
   const int now = frames_++;
   std::optional<Update> result;
-  if (peak_ >= 0 && now - peak_ < min_separation_ && value > at(peak_)) {
+  if (peak_ >= 0 && now - peak_ <= confirmation_ && value > at(peak_)) {
     peak_ = now;  // a higher value this close displaces the peak
     result = Update{candidate(now, now), false, false};
-  } else if (peak_ < 0 && now >= 1 && value >= threshold_ && beats_the_values_before(now)) {
+  } else if (peak_ < 0 && now >= std::max(1, shadow_end_) && value >= threshold_ &&
+             beats_the_values_before(now)) {
     peak_ = now;
     result = Update{candidate(now, now), true, false};
   }
-  if (peak_ >= 0 && now - peak_ == delay_) {  // nothing within the separation can displace it now
+  if (peak_ >= 0 && now - peak_ == delay_) {  // nothing can displace it now, and its window is known
     result = Update{candidate(peak_, now), result && result->fresh, true};
+    shadow_end_ = peak_ + min_separation_;
     peak_ = -1;
   }
   return result;

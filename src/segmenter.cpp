@@ -41,6 +41,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"recurrence_mirror", p.recurrence.mirror},
       {"recurrence_threshold", p.recurrence.threshold},
       {"recurrence_pending", p.recurrence.pending},
+      {"recurrence_confirmation", p.recurrence.confirmation},
       {"q", p.ccf.ppca.q},
       {"scatter_over_frames", p.ccf.ppca.scatter_over_frames},
       {"sigma", p.ccf.sigma},
@@ -77,7 +78,8 @@ ScorePeakPicker score_peak_picker(const SegmenterParams& params) {
   const bool recurrence = params.method == Method::recurrence;
   return {recurrence ? params.recurrence.threshold : params.divergence.threshold,
           params.coarse.min_segment,
-          recurrence ? params.recurrence.pending : params.divergence.window};
+          recurrence ? params.recurrence.pending : params.divergence.window,
+          recurrence ? params.recurrence.confirmation : 0};
 }
 
 namespace {

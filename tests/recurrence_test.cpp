@@ -15,7 +15,7 @@ namespace {
 
 std::vector<Candidate> detect(const TakeFeatures& f, RecurrenceParams params = {}) {
   return score_peaks(recurrence_score(f, params),
-                     ScorePeakPicker(params.threshold, 180, params.pending));
+                     ScorePeakPicker(params.threshold, 180, params.pending, params.confirmation));
 }
 
 TEST(RecurrenceDetector, MeanChangeIsCutAtItsFrame) {

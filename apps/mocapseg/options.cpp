@@ -75,6 +75,9 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--recurrence-threshold", p.recurrence.threshold,
                "recurrence: peak threshold (across / within nearest-pose distance)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--confirmation", p.recurrence.confirmation,
+               "recurrence: frames a score peak must stay highest to stand (0: min-segment - 1)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--pending", p.recurrence.pending,
                "recurrence: frames either side of a peak that refinement may move it")
       ->check(CLI::NonNegativeNumber)->capture_default_str();

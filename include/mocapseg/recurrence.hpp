@@ -16,8 +16,8 @@
 // from itself" on every take, unlike a threshold on the paper's [0, 180] scale.
 //
 // Look-ahead: `after` frames (the score of frame t is known when frame t + after - step arrives,
-// the last sample of window B), plus the peak's confirmation. The same RecurrenceDetector serves offline (recurrence_score pushes the
-// whole take) and streaming.
+// the last sample of window B), plus the peak's confirmation. The same RecurrenceDetector serves
+// offline (recurrence_score pushes the whole take) and streaming.
 #pragma once
 
 #include <Eigen/Dense>
@@ -50,6 +50,12 @@ struct RecurrenceParams {
   /// (0.5 s: the accuracy users cut clips at). The score's own peak already sits at the change;
   /// a wider region lets the GMM split wander to the far side of a transition.
   int pending = 60;
+  /// Frames after a peak with no higher score before it stands (1 s; ScorePeakPicker's
+  /// confirmation, 0: min_segment - 1). A later, higher value within min_segment is then in
+  /// its shadow. Part of the refined boundary's delay: with min_segment - 1 (1.5 s) that delay
+  /// is 3.2-3.4 s; the offline segmentation of the three shared takes is the same for every
+  /// confirmation from 90 to 179 frames (README).
+  int confirmation = 120;
 };
 
 /// One pose of both feature sets as the detector compares them.

@@ -2,17 +2,22 @@
 // candidates. One curve builder and one streaming picker serve offline (score_peaks runs the
 // picker over the whole curve) and the streaming segmenter, so both find the same peaks.
 //
-// A frame is a peak when its score reaches the threshold and is the highest within
-// `min_separation` frames either side (of equal values the earlier wins): non-maximum suppression
-// with a fixed radius, which needs only a bounded look-ahead. Its candidate window spans the
-// frames around it where the score stays at or above half the peak, at most `max_half_width`
-// either side (and less than `min_separation`): the pending region that refinement may move the
-// boundary in.
+// A frame is a peak when its score reaches the threshold, is higher than every value up to
+// `min_separation - 1` frames before it, at least every value up to `confirmation` frames after
+// it, and no peak lies less than `min_separation` frames before it: non-maximum suppression that
+// needs only a bounded look-ahead. With `confirmation` = `min_separation - 1` it is the symmetric
+// one (the highest within `min_separation` either side, of equal values the earlier). A shorter
+// confirmation lets a peak stand sooner; a higher value after it, but within `min_separation`,
+// is then in its shadow rather than a peak of its own. Its candidate window spans the frames
+// around it where the score stays at or above half the peak, at most `max_half_width` either
+// side (and less than `min_separation`): the pending region that refinement may move the boundary
+// in.
 //
-// Online, a peak is reported as soon as it is a candidate: the first value above the threshold
-// that is higher than the `min_separation - 1` values before it. It moves while a higher value
-// comes within `min_separation` frames, and becomes final `max(min_separation - 1,
-// max_half_width)` frames after its frame, when nothing can displace it and its window is known.
+// Online, a peak is reported as soon as it is a candidate: the first value above the threshold,
+// out of the last peak's shadow, that is higher than the `min_separation - 1` values before it. It
+// moves while a higher value comes within `confirmation` frames, and becomes final
+// `max(confirmation, max_half_width)` frames after its frame, when nothing can displace it and
+// its window is known.
 #pragma once
 
 #include <Eigen/Dense>
@@ -92,8 +97,10 @@ class ScorePeakPicker {
   };
 
   /// A min_separation below 2 counts as 2: a peak needs a frame after it to show it is one.
+  /// A confirmation outside [1, min_separation - 1] (or none) counts as min_separation - 1.
   /// Throws std::invalid_argument for max_half_width < 0.
-  ScorePeakPicker(double threshold, int min_separation, int max_half_width);
+  ScorePeakPicker(double threshold, int min_separation, int max_half_width,
+                  int confirmation = 0);
 
   /// The score of frame `frames()`; fixed capacity, no allocation.
   [[nodiscard]] std::optional<Update> push(double value);
@@ -111,10 +118,11 @@ class ScorePeakPicker {
   [[nodiscard]] Candidate candidate(int peak, int last_known) const;
 
   double threshold_;
-  int min_separation_, max_half_width_, delay_;
+  int min_separation_, max_half_width_, confirmation_, delay_;
   RingBuffer<double> values_;
   int frames_ = 0;
   int peak_ = -1;  // the open peak's frame; -1 when none is open
+  int shadow_end_ = 0;  // first frame a new peak may be at: min_separation after the last final one
 };
 
 /// Offline: a fresh picker run over the whole curve; the candidates in frame order.
