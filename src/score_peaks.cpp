@@ -16,9 +16,9 @@ int clamped_half_width(int min_separation, int max_half_width) {
   return std::min(max_half_width, checked_separation(min_separation) - 1);
 }
 
-int clamped_confirmation(int min_separation, int confirmation) {
-  const int longest = checked_separation(min_separation) - 1;
-  return confirmation >= 1 && confirmation <= longest ? confirmation : longest;
+/// Confirmed once its window is known, and at the latest when final.
+int clamped_confirmation(int confirmation, int half_width, int delay) {
+  return confirmation <= 0 ? delay : std::clamp(confirmation, std::max(half_width, 1), delay);
 }
 
 }  // namespace
@@ -28,27 +28,32 @@ ScorePeakPicker::ScorePeakPicker(double threshold, int min_separation, int max_h
     : threshold_(threshold),
       min_separation_(checked_separation(min_separation)),
       max_half_width_(clamped_half_width(min_separation, max_half_width)),
-      confirmation_(clamped_confirmation(min_separation, confirmation)),
-      delay_(std::max(confirmation_, max_half_width_)),
-      // The values a new peak is weighed against, or those a final one's window reaches.
-      values_(static_cast<std::size_t>(std::max(min_separation_, delay_ + max_half_width_ + 1))) {}
+      delay_(min_separation_ - 1),
+      confirmation_(clamped_confirmation(confirmation, max_half_width_, delay_)),
+      values_(static_cast<std::size_t>(delay_ + max_half_width_ + 1)) {}
 
 std::optional<ScorePeakPicker::Update> ScorePeakPicker::push(double value) {
   values_.push_back(value);
   const int now = frames_++;
   std::optional<Update> result;
-  if (peak_ >= 0 && now - peak_ <= confirmation_ && value > at(peak_)) {
-    peak_ = now;  // a higher value this close displaces the peak
-    result = Update{candidate(now, now), false, false};
-  } else if (peak_ < 0 && now >= std::max(1, shadow_end_) && value >= threshold_ &&
-             beats_the_values_before(now)) {
+  if (peak_ >= 0 && now - peak_ < min_separation_ && value > at(peak_)) {
+    // A higher value this close displaces the peak; one confirmed already is superseded.
+    result = Update{candidate(now, now), confirmed_, confirmed_, false, false};
     peak_ = now;
-    result = Update{candidate(now, now), true, false};
+    confirmed_ = false;
+  } else if (peak_ < 0 && now >= 1 && value >= threshold_ && beats_the_values_before(now)) {
+    peak_ = now;
+    confirmed_ = false;
+    result = Update{candidate(now, now), true, false, false, false};
   }
-  if (peak_ >= 0 && now - peak_ == delay_) {  // nothing can displace it now, and its window is known
-    result = Update{candidate(peak_, now), result && result->fresh, true};
-    shadow_end_ = peak_ + min_separation_;
-    peak_ = -1;
+  if (peak_ < 0) return result;
+  const bool confirm = !confirmed_ && now - peak_ == confirmation_;
+  const bool final = now - peak_ == delay_;  // nothing within the separation can displace it now
+  if (confirm || final) {
+    result = Update{candidate(peak_, now), result && result->fresh, result && result->supersedes,
+                    true, final};
+    confirmed_ = true;
+    if (final) peak_ = -1;
   }
   return result;
 }
@@ -57,7 +62,7 @@ std::optional<ScorePeakPicker::Update> ScorePeakPicker::finish() {
   const int peak = peak_;
   peak_ = -1;
   if (peak < 0 || peak + 1 >= frames_) return std::nullopt;
-  return Update{candidate(peak, frames_ - 1), false, true};
+  return Update{candidate(peak, frames_ - 1), false, false, true, true};
 }
 
 bool ScorePeakPicker::beats_the_values_before(int frame) const {

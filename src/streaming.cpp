@@ -284,20 +284,27 @@ void StreamingSegmenter::on_detector_score(double value) {
 }
 
 void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
-  // Peaks come in frame order, at least min_segment apart, one open at a time: the open one is
-  // the newest change, so it is the last (refinement moves an older one by at most `pending`).
-  if (update.fresh) {
-    Change change;
-    change.id = next_id_++;
-    changes_.push_back(change);
+  const auto open = std::find_if(changes_.begin(), changes_.end(),
+                                 [&](const Change& c) { return c.id == open_peak_id_; });
+  if (update.supersedes && open != changes_.end()) {
+    // A higher score came after the open peak was confirmed (and perhaps refined): that
+    // boundary is void, as offline never had it. (Refinement may have retracted it already.)
+    emit(EventType::retracted, *open, open->refined ? open->frame : open->pending.provisional);
+    changes_.erase(open);
   }
-  if (changes_.empty()) return;
-  Change& change = changes_.back();
-  if (change.refined || change.job.valid()) return;  // decided: cannot happen for an open peak
+  if (update.fresh) {
+    // Peaks come in frame order, at least min_segment apart: a new one is the last change.
+    Change change;
+    change.id = open_peak_id_ = next_id_++;
+    changes_.push_back(change);
+  } else if (open == changes_.end() || open->refined || open->job.valid()) {
+    return;  // retracted, or decided once confirmed: nothing moves it
+  }
+  Change& change = update.fresh ? changes_.back() : *open;
   // One score over both feature sets: the peak stands for both (its pending region is its
   // window, as offline's build_fused_regions makes it).
   change.angle = change.distance = update.candidate;
-  change.final = update.final;
+  change.confirmed = update.confirmed;
   change.last_update = frames_ - 1;
   set_pending(change);
   if (update.fresh) emit(EventType::provisional, change, change.pending.provisional);
@@ -305,14 +312,15 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
 
 int StreamingSegmenter::confidence_start_before(std::size_t index) const {
   if (index == 0) return 0;
-  const Change& previous = changes_[index - 1];
-  return previous.refined ? previous.frame : previous.pending.frames.end + 1;
+  // As offline: the confidence region starts after the pending region before it, wherever
+  // refinement put that boundary.
+  return changes_[index - 1].pending.frames.end + 1;
 }
 
 bool StreamingSegmenter::settled(const Change& change) const {
   if (change.refined || change.job.valid()) return true;
-  // A score peak is settled once final; the paper's cuts once none joined for S frames.
-  return uses_score_peaks(params_) ? change.final
+  // A score peak is settled once confirmed; the paper's cuts once none joined for S frames.
+  return uses_score_peaks(params_) ? change.confirmed
                                    : frames_ - 1 - change.last_update >= params_.stable_frames;
 }
 
@@ -328,8 +336,9 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     // A side bounded by a settled neighbour (or the take's first frame) cannot grow: waiting for
     // L frames there would wait for ever (two changes closer than 2 L + their pending regions).
     const bool left_ready = left_length >= params_.min_side || k == 0 || settled(changes_[k - 1]);
-    const bool right_ready =
-        right_length >= params_.min_side || (!last && settled(changes_[k + 1]));
+    // The right side also waits for all `context` frames that refinement models, as offline.
+    const bool right_ready = right_length >= std::max(params_.min_side, params_.context) ||
+                             (!last && settled(changes_[k + 1]));
     const bool stable = settled(change) && left_ready && right_ready;
     if (!stable && !at_end) continue;
     refine(change, right_end);

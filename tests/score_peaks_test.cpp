@@ -1,7 +1,7 @@
 // ScorePeakPicker: the peaks it makes final are exactly those of the definition (non-maximum
-// suppression: at least the threshold, higher than every value up to min_separation - 1 frames
-// before, at least every value up to `confirmation` frames after, no peak less than
-// min_separation before), reported online in order.
+// suppression with a fixed radius: at least the threshold, higher than every value up to
+// min_separation - 1 frames before, at least every value as far after), reported online in order,
+// whatever the confirmation; a confirmed peak is superseded by a higher one before it is final.
 #include "mocapseg/score_peaks.hpp"
 
 #include <gtest/gtest.h>
@@ -13,15 +13,14 @@ namespace {
 
 /// The definition, by brute force over the whole curve.
 std::vector<Candidate> peaks_by_definition(const Eigen::VectorXd& score, double threshold,
-                                           int separation, int half_width, int confirmation) {
+                                           int separation, int half_width) {
   const auto n = static_cast<int>(score.size());
   half_width = std::min(half_width, separation - 1);
   std::vector<Candidate> peaks;
   for (int t = 1; t + 1 < n; ++t) {
-    bool peak = score[t] >= threshold && (peaks.empty() || t - peaks.back().frame >= separation);
+    bool peak = score[t] >= threshold;
     for (int u = std::max(0, t - separation + 1); peak && u < t; ++u) peak = score[u] < score[t];
-    for (int u = t + 1; peak && u <= std::min(n - 1, t + confirmation); ++u)
-      peak = score[u] <= score[t];
+    for (int u = t + 1; peak && u < std::min(n, t + separation); ++u) peak = score[u] <= score[t];
     if (!peak) continue;
     int first = t, last = t;
     while (first > 0 && t - first < half_width && score[first - 1] >= 0.5 * score[t]) --first;
@@ -48,42 +47,49 @@ Eigen::VectorXd bumpy_curve(std::uint32_t seed, int frames) {
 TEST(ScorePeaks, OfflinePeaksAreTheDefinitionsOnRandomCurves) {
   for (std::uint32_t seed = 1; seed <= 40; ++seed) {
     const Eigen::VectorXd curve = bumpy_curve(seed, 3000);
-    ASSERT_GE(peaks_by_definition(curve, 1.0, 30, 60, 29).size(), 3u) << "seed " << seed;
+    ASSERT_GE(peaks_by_definition(curve, 1.0, 30, 60).size(), 3u) << "seed " << seed;
     for (const int separation : {2, 30, 180}) {
-      // The default (symmetric) and shorter confirmations, shorter or longer than the window.
-      EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 60)),
-                peaks_by_definition(curve, 1.0, separation, 60, separation - 1))
+      const std::vector<Candidate> expected = peaks_by_definition(curve, 1.0, separation, 60);
+      EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 60)), expected)
           << "seed " << seed << ", separation " << separation;
-      for (const int confirmation : {separation / 4, separation / 2}) {
-        if (confirmation < 1) continue;
-        EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 20, confirmation)),
-                  peaks_by_definition(curve, 1.0, separation, 20, confirmation))
+      // Confirmation only says when a stream may act on a peak, not which peaks there are.
+      for (const int confirmation : {1, separation / 3, separation / 2})
+        EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 60, confirmation)), expected)
             << "seed " << seed << ", separation " << separation << ", confirmation "
             << confirmation;
-      }
     }
   }
 }
 
-TEST(ScorePeaks, AShorterConfirmationMakesAPeakFinalSoonerAndShadowsALaterHigherOne) {
-  // A peak of 3 at frame 2, a higher value 5 frames on (within the separation of 10), and a
-  // lower one at frame 17, out of reach of both.
-  std::vector<double> curve(28, 0.0);
-  curve[1] = 1, curve[2] = 3, curve[3] = 2, curve[7] = 4, curve[17] = 3.5;
-  const auto run = [&](ScorePeakPicker picker) {
-    std::vector<std::pair<int, Candidate>> finals;
-    for (std::size_t t = 0; t < curve.size(); ++t)
-      if (const auto update = picker.push(curve[t]); update && update->final)
-        finals.emplace_back(static_cast<int>(t), update->candidate);
-    return finals;
-  };
-  using Final = std::pair<int, Candidate>;
-  // Symmetric: 4 displaces 3 and stands 9 frames after its own frame.
-  EXPECT_EQ(run(ScorePeakPicker(2.0, 10, 0)),
-            (std::vector<Final>{{16, {7, {7, 7}}}, {26, {17, {17, 17}}}}));
-  // Confirmed after 3 frames: 3 stands at frame 5, and 4 is in its shadow (frames 2..11).
-  EXPECT_EQ(run(ScorePeakPicker(2.0, 10, 0, 3)),
-            (std::vector<Final>{{5, {2, {2, 2}}}, {20, {17, {17, 17}}}}));
+TEST(ScorePeaks, AConfirmedPeakIsSupersededByAHigherOneBeforeItIsFinal) {
+  // A peak of 3 at frame 2, confirmed 3 frames later; a higher value at frame 7 is still within
+  // the separation of 10, so it supersedes it, and is final 9 frames after its own frame.
+  std::vector<double> curve(20, 0.0);
+  curve[1] = 1, curve[2] = 3, curve[3] = 2, curve[7] = 4;
+  ScorePeakPicker picker(2.0, 10, 1, 3);
+  EXPECT_EQ(picker.confirmation(), 3);
+  std::vector<std::pair<int, ScorePeakPicker::Update>> updates;
+  for (std::size_t t = 0; t < curve.size(); ++t)
+    if (const auto update = picker.push(curve[t])) updates.emplace_back(static_cast<int>(t), *update);
+  ASSERT_EQ(updates.size(), 5u);
+  EXPECT_TRUE(updates[0].second.fresh);
+  EXPECT_EQ(updates[1].first, 5);
+  EXPECT_TRUE(updates[1].second.confirmed);
+  EXPECT_FALSE(updates[1].second.final);
+  EXPECT_EQ(updates[1].second.candidate, (Candidate{2, {2, 3}}));
+  EXPECT_EQ(updates[2].first, 7);
+  EXPECT_TRUE(updates[2].second.fresh && updates[2].second.supersedes);
+  EXPECT_FALSE(updates[2].second.confirmed);
+  EXPECT_EQ(updates[3].first, 10);
+  EXPECT_TRUE(updates[3].second.confirmed && !updates[3].second.final);
+  EXPECT_EQ(updates[4].first, 16);
+  EXPECT_TRUE(updates[4].second.final && !updates[4].second.supersedes);
+  EXPECT_EQ(updates[4].second.candidate.frame, 7);
+  // The next peak starts unconfirmed: a higher value just after it moves it, superseding nothing.
+  EXPECT_TRUE(picker.push(3)->fresh);
+  const auto moved = picker.push(3.5);
+  ASSERT_TRUE(moved);
+  EXPECT_FALSE(moved->fresh || moved->supersedes);
 }
 
 TEST(ScorePeaks, OnlineAPeakIsFreshThenMovesThenFinalAtItsDelay) {
@@ -122,8 +128,9 @@ TEST(ScorePeaks, OfEqualValuesTheEarlierWinsAndTheLastFrameIsNoPeak) {
 
 TEST(ScorePeaks, ASeparationBelowTwoCountsAsTwoAndANegativeWindowIsRefused) {
   EXPECT_EQ(ScorePeakPicker(1.0, 0, 0).delay(), 1);
-  EXPECT_EQ(ScorePeakPicker(1.0, 10, 0, 25).delay(), 9);  // a confirmation past it: symmetric
-  EXPECT_EQ(ScorePeakPicker(1.0, 10, 6, 3).delay(), 6);   // its window known first
+  EXPECT_EQ(ScorePeakPicker(1.0, 10, 0).confirmation(), 9);      // none: when final
+  EXPECT_EQ(ScorePeakPicker(1.0, 10, 0, 25).confirmation(), 9);  // past final: when final
+  EXPECT_EQ(ScorePeakPicker(1.0, 10, 6, 3).confirmation(), 6);   // its window known first
   EXPECT_THROW(ScorePeakPicker(1.0, 10, -1), std::invalid_argument);
 }
 

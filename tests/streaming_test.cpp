@@ -216,6 +216,34 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   }
 }
 
+// The stream refines a recurrence peak once it is confirmed (1 s), before it is final (1.5 s): a
+// higher score in between supersedes it. With a 5 s window A, 13_30's twist has such a ramp (a
+// peak at frame 567, the ramp's top at 744): the stream refines the first, retracts it when the
+// second comes, and ends, whatever the confirmation, with the offline segmentation.
+TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheStreamEndsAsOffline) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
+  StreamParams params;
+  params.segmenter.recurrence.before = 600;
+  const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
+  for (const int confirmation : {0, 60, 120}) {
+    params.segmenter.recurrence.confirmation = confirmation;
+    StreamingSegmenter segmenter(skeleton, params);
+    std::set<int> refined;
+    int retracted_after_refining = 0;
+    for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter)) {
+      if (e.type == EventType::refined) refined.insert(e.id);
+      if (e.type == EventType::retracted && refined.count(e.id) && e.emitted_at < motion.frames() - 1)
+        ++retracted_after_refining;
+    }
+    EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries)
+        << "confirmation " << confirmation;
+    // Symmetric confirmation (0: when final) never refines a peak that is then superseded.
+    EXPECT_EQ(retracted_after_refining > 0, confirmation > 0) << "confirmation " << confirmation;
+  }
+}
+
 // Offline is the stream run to its end: a scale-free detector's stream decides exactly the
 // pending regions (score peaks and their windows) that the offline segmenter builds.
 class StreamingScoreDetector : public StreamingOnTake {};

@@ -148,7 +148,8 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
     command.add_option("--stable-frames", stream.stable_frames,
                   "S: frames without a new boundary before refining")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
-    command.add_option("--min-side", stream.min_side, "L: frames each side needs before refining")
+    command.add_option("--min-side", stream.min_side,
+                  "L: frames each side needs before refining (the right at least --context)")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
     command.add_option("--context", stream.context,
                   "frames of each side that refinement and verification model")

@@ -50,11 +50,11 @@ struct RecurrenceParams {
   /// (0.5 s: the accuracy users cut clips at). The score's own peak already sits at the change;
   /// a wider region lets the GMM split wander to the far side of a transition.
   int pending = 60;
-  /// Frames after a peak with no higher score before it stands (1 s; ScorePeakPicker's
-  /// confirmation, 0: min_segment - 1). A later, higher value within min_segment is then in
-  /// its shadow. Part of the refined boundary's delay: with min_segment - 1 (1.5 s) that delay
-  /// is 3.2-3.4 s; the offline segmentation of the three shared takes is the same for every
-  /// confirmation from 90 to 179 frames (README).
+  /// Frames after a peak with no higher score before the stream refines it (1 s;
+  /// ScorePeakPicker's confirmation, 0: min_segment - 1). A higher score within min_segment
+  /// still displaces it: the stream then retracts the boundary and announces the higher peak,
+  /// so the final segmentation is the offline one whatever this is. It is most of the refined
+  /// boundary's delay: with min_segment - 1 (1.5 s) that delay was 3.2-3.4 s (README).
   int confirmation = 120;
 };
 

@@ -2,22 +2,21 @@
 // candidates. One curve builder and one streaming picker serve offline (score_peaks runs the
 // picker over the whole curve) and the streaming segmenter, so both find the same peaks.
 //
-// A frame is a peak when its score reaches the threshold, is higher than every value up to
-// `min_separation - 1` frames before it, at least every value up to `confirmation` frames after
-// it, and no peak lies less than `min_separation` frames before it: non-maximum suppression that
-// needs only a bounded look-ahead. With `confirmation` = `min_separation - 1` it is the symmetric
-// one (the highest within `min_separation` either side, of equal values the earlier). A shorter
-// confirmation lets a peak stand sooner; a higher value after it, but within `min_separation`,
-// is then in its shadow rather than a peak of its own. Its candidate window spans the frames
-// around it where the score stays at or above half the peak, at most `max_half_width` either
-// side (and less than `min_separation`): the pending region that refinement may move the boundary
-// in.
+// A frame is a peak when its score reaches the threshold and is the highest within
+// `min_separation` frames either side (of equal values the earlier wins): non-maximum suppression
+// with a fixed radius, which needs only a bounded look-ahead. Its candidate window spans the
+// frames around it where the score stays at or above half the peak, at most `max_half_width`
+// either side (and less than `min_separation`): the pending region that refinement may move the
+// boundary in.
 //
-// Online, a peak is reported as soon as it is a candidate: the first value above the threshold,
-// out of the last peak's shadow, that is higher than the `min_separation - 1` values before it. It
-// moves while a higher value comes within `confirmation` frames, and becomes final
-// `max(confirmation, max_half_width)` frames after its frame, when nothing can displace it and
-// its window is known.
+// Online, a peak is reported as soon as it is a candidate: the first value above the threshold
+// that is higher than the `min_separation - 1` values before it. It moves while a higher value
+// comes within `min_separation` frames, and becomes final `max(min_separation - 1,
+// max_half_width)` frames after its frame, when nothing can displace it and its window is known.
+// Before that it is confirmed, `confirmation` frames after its frame (at least its window's
+// half-width): a peak that rises no higher for that long is rarely displaced later, so a stream
+// may act on it then; if a higher value does come before it is final, that value is a new peak
+// that supersedes the confirmed one. Which peaks become final does not depend on `confirmation`.
 #pragma once
 
 #include <Eigen/Dense>
@@ -92,13 +91,16 @@ class ScorePeakPicker {
   /// What a pushed value did to the current peak.
   struct Update {
     Candidate candidate;  ///< the peak as known now (its window clipped to the values seen)
-    bool fresh = false;   ///< a new peak (else the current one moved or became final)
-    bool final = false;   ///< it will not change again
+    bool fresh = false;   ///< a new peak (else the current one moved or became confirmed or final)
+    /// Fresh, and the peak reported before was confirmed: that one is void.
+    bool supersedes = false;
+    bool confirmed = false;  ///< its window is known and it has stood for `confirmation` frames
+    bool final = false;      ///< it will not change again
   };
 
   /// A min_separation below 2 counts as 2: a peak needs a frame after it to show it is one.
-  /// A confirmation outside [1, min_separation - 1] (or none) counts as min_separation - 1.
-  /// Throws std::invalid_argument for max_half_width < 0.
+  /// A confirmation beyond the final delay (or 0) counts as that delay, one below the window's
+  /// half-width as the half-width. Throws std::invalid_argument for max_half_width < 0.
   ScorePeakPicker(double threshold, int min_separation, int max_half_width,
                   int confirmation = 0);
 
@@ -111,6 +113,8 @@ class ScorePeakPicker {
   [[nodiscard]] int frames() const { return frames_; }
   /// Frames after a peak's frame at which it becomes final.
   [[nodiscard]] int delay() const { return delay_; }
+  /// Frames after a peak's frame at which it is confirmed.
+  [[nodiscard]] int confirmation() const { return confirmation_; }
 
  private:
   [[nodiscard]] double at(int frame) const { return values_.at_absolute(static_cast<std::size_t>(frame)); }
@@ -118,11 +122,11 @@ class ScorePeakPicker {
   [[nodiscard]] Candidate candidate(int peak, int last_known) const;
 
   double threshold_;
-  int min_separation_, max_half_width_, confirmation_, delay_;
+  int min_separation_, max_half_width_, delay_, confirmation_;
   RingBuffer<double> values_;
   int frames_ = 0;
   int peak_ = -1;  // the open peak's frame; -1 when none is open
-  int shadow_end_ = 0;  // first frame a new peak may be at: min_separation after the last final one
+  bool confirmed_ = false;  // the open peak has been reported confirmed
 };
 
 /// Offline: a fresh picker run over the whole curve; the candidates in frame order.

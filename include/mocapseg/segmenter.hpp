@@ -50,8 +50,9 @@ struct SegmenterParams {
 
 /// The peak picker of a scale-free detector (recurrence, divergence), for offline and
 /// streaming alike: its threshold, min_segment apart, pending regions of `recurrence.pending`
-/// (recurrence) or `divergence.window` (divergence) frames either side at most, confirmed after
-/// `recurrence.confirmation` (recurrence) or min_segment - 1 frames (divergence).
+/// (recurrence) or `divergence.window` (divergence) frames either side at most, confirmed for
+/// the stream after `recurrence.confirmation` (recurrence) or min_segment - 1 frames
+/// (divergence).
 [[nodiscard]] ScorePeakPicker score_peak_picker(const SegmenterParams& params);
 
 struct Segmentation {

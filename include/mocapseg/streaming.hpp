@@ -7,8 +7,9 @@
 //   -> pairing of the two feature sets into pending regions -> provisional event.
 // The scale-free detectors (Method::recurrence, Method::divergence), the same classes as offline:
 //   features (0) -> RecurrenceDetector (`after` frames) or DivergenceDetector (`window` - 1)
-//   -> score curve -> ScorePeakPicker (provisional at once, final min_segment - 1 frames later)
-//   -> one pending region per peak.
+//   -> score curve -> ScorePeakPicker (provisional at once, confirmed `confirmation` frames
+//   later; a higher score before it is final, min_segment - 1 frames later, supersedes it: a
+//   retraction and a new provisional) -> one pending region per peak.
 // Then, for both:
 //   refinement (refine_one and the GMM code, shared with offline) once both confidence regions
 //   around a pending region are stable -> refined or retracted event.
@@ -44,7 +45,10 @@ struct StreamParams {
   /// S: no new boundary for this long before refining (1.5 s): a minimum segment's worth, so
   /// a boundary that could still be merged away as too short is not refined yet.
   int stable_frames = 180;
-  int min_side = 180;         ///< L: frames each confidence region needs before refining
+  /// L: frames each confidence region needs before refining (unless a settled neighbour bounds
+  /// it). The right one also waits for `context` frames when that is more, so that refinement
+  /// models the frames offline's does.
+  int min_side = 180;
   /// Frames of each confidence region (nearest the pending region) that refinement and
   /// verification model (2 s).
   int context = 240;
@@ -155,7 +159,9 @@ class StreamingSegmenter {
     PendingRegion pending;
     std::optional<Candidate> angle, distance;
     int last_update = 0;  ///< frame at which a candidate last joined this change
-    bool final = false;   ///< its candidate cannot change any more (a score peak made final)
+    /// Its candidate cannot change any more: a score peak confirmed (a higher score may still
+    /// supersede it, which retracts it).
+    bool confirmed = false;
     bool refined = false;
     int frame = 0;        ///< refined boundary
     /// A refinement under way: its outcome (the refined frame, or nothing to retract) takes
@@ -217,6 +223,7 @@ class StreamingSegmenter {
   std::vector<BoundaryEvent> events_;
   int frames_ = 0;
   int next_id_ = 0;
+  int open_peak_id_ = -1;  // the change of the score peak the picker last reported fresh
   int refinements_started_ = 0;
   double timestamp_ = 0;
 };
