@@ -328,8 +328,12 @@ void StreamingSegmenter::refine_ready(bool at_end) {
   const int now = frames_ - 1;
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& change = changes_[k];
-    if (change.refined || change.job.valid()) continue;
+    if (change.job.valid()) continue;
     const bool last = k + 1 == changes_.size();
+    if (change.refined) {
+      revise_if_bounded(k);
+      continue;
+    }
     const int left_length = change.pending.frames.start - confidence_start_before(k);
     const int right_end = last ? now : changes_[k + 1].pending.frames.start - 1;
     const int right_length = right_end - change.pending.frames.end;
@@ -346,6 +350,15 @@ void StreamingSegmenter::refine_ready(bool at_end) {
   apply_refinements(at_end);
 }
 
+void StreamingSegmenter::revise_if_bounded(std::size_t index) {
+  // Refined before the next change was found, the boundary's right side may have modelled
+  // frames of that change's pending region, which bounds offline's: refine it again on the
+  // frames offline's refinement models.
+  if (index + 1 >= changes_.size() || !settled(changes_[index + 1])) return;
+  const int bound = changes_[index + 1].pending.frames.start - 1;
+  if (changes_[index].right_modelled > bound) refine(changes_[index], bound);
+}
+
 void StreamingSegmenter::apply_refinements(bool all) {
   const int now = frames_ - 1;
   for (std::size_t k = 0; k < changes_.size(); ++k) {
@@ -353,15 +366,17 @@ void StreamingSegmenter::apply_refinements(bool all) {
     if (!change.job.valid() || (!all && change.due > now)) continue;
     const std::optional<int> outcome = change.job.get();
     change.job = {};
+    ++refinements_decided_;
     if (!outcome) {  // retracted: its neighbours become one confidence region
       emit(EventType::retracted, change, change.pending.provisional);
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
       continue;
     }
+    const bool moves = !change.refined || change.frame != *outcome;
     change.refined = true;
     change.frame = *outcome;
-    emit(EventType::refined, change, change.frame);
+    if (moves) emit(EventType::refined, change, change.frame);  // a revision may not move it
   }
 }
 
@@ -453,10 +468,13 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   // Bounded neighbourhood: the GMM fits cost what `context` frames cost, however long a segment.
   const Interval span{std::max({confidence_start_before(index), oldest, pending.start - params_.context}),
                       std::min(right_end, pending.end + params_.context)};
+  change.right_modelled = span.end;
   if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {
-    change.refined = true;  // too little on one side to model it: the provisional frame stands
+    // Too little on one side to model it: the provisional frame stands.
+    const bool moves = !change.refined || change.frame != change.pending.provisional;
+    change.refined = true;
     change.frame = change.pending.provisional;
-    emit(EventType::refined, change, change.frame);
+    if (moves) emit(EventType::refined, change, change.frame);
     return;
   }
   // The offline code on this neighbourhood: two confidence regions around one pending region,

@@ -127,6 +127,32 @@ TEST(Cli, EvalScoresStdinAgainstTruth) {
   EXPECT_DOUBLE_EQ(json["takes"][0]["max_error_rate"].get<double>(), 0.0);
 }
 
+TEST(Cli, EvalScoresAnEventStreamAndItsDelaysCountingARevisionApart) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  // Two boundaries; the second refined twice (a revision). Delays: provisional 100 and 120
+  // frames, refined 300 and 340 (the revision, 400, is counted apart).
+  const std::string events = write_temp(
+      "events.jsonl",
+      R"({"type":"provisional","id":0,"frame":216,"emitted_at":316,"pending":[156,276]})" "\n"
+      R"({"type":"refined","id":0,"frame":216,"emitted_at":516,"pending":[156,276]})" "\n"
+      R"({"type":"provisional","id":1,"frame":800,"emitted_at":920,"pending":[740,860]})" "\n"
+      R"({"type":"refined","id":1,"frame":804,"emitted_at":1144,"pending":[740,860]})" "\n"
+      R"({"type":"refined","id":1,"frame":806,"emitted_at":1206,"pending":[740,860]})" "\n"
+      R"({"type":"end","frames":2465,"segments":[{"start":0,"end":215},{"start":216,"end":805},)"
+      R"({"start":806,"end":2464}]})" "\n");
+  const CliRun run = run_cli("eval --truth " + testing::data_path("truth/13_30.txt") +
+                             " --format json < " + events);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto take = nlohmann::json::parse(run.output)["takes"][0];
+  EXPECT_DOUBLE_EQ(take["at_60"]["recall"].get<double>(), 0.5);  // 2 of the 4 true boundaries
+  EXPECT_EQ(take["delay"]["provisional"]["count"], 2);
+  EXPECT_EQ(take["delay"]["provisional"]["max_frames"], 120);
+  EXPECT_EQ(take["delay"]["provisional"]["revisions"], 0);
+  EXPECT_EQ(take["delay"]["refined"]["count"], 2);
+  EXPECT_EQ(take["delay"]["refined"]["max_frames"], 340);
+  EXPECT_EQ(take["delay"]["refined"]["revisions"], 1);
+}
+
 /// compare's table rows as {first column, second column} -> the row's remaining fields.
 std::map<std::pair<std::string, std::string>, std::vector<double>> compare_rows(
     const std::string& output) {

@@ -1,6 +1,6 @@
 // Steady-state streaming allocates nothing per frame: counted with a replaced global operator
-// new. Frames that emit events or start a refinement (its snapshot) may allocate; all others
-// must not.
+// new. Frames that emit events, start a refinement (its snapshot) or decide one (running it,
+// when it is not on a worker thread) may allocate; all others must not.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -52,9 +52,11 @@ TEST_P(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
   long quiet_frames = 0, allocations_in_quiet_frames = 0;
   for (int t = 0; t < motion.frames(); ++t) {
     const long before = g_allocations.load();
-    const int refinements = segmenter.refinements_started();
+    const int started = segmenter.refinements_started();
+    const int decided = segmenter.refinements_decided();
     const bool eventful = !segmenter.push({motion.channels.row(t).data(), t, t / kCmuFps}).empty() ||
-                          segmenter.refinements_started() != refinements;
+                          segmenter.refinements_started() != started ||
+                          segmenter.refinements_decided() != decided;
     const long allocated = g_allocations.load() - before;
     if (t < warm_up || eventful) continue;
     ++quiet_frames;

@@ -50,8 +50,8 @@ INSTANTIATE_TEST_SUITE_P(Detectors, StreamingOnTake,
 TEST_P(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNotReused) {
   StreamingSegmenter segmenter(skeleton_, params_);
   const auto events = stream_take(skeleton_, motion_, segmenter);
-  // provisional, then refined or retracted; a refined boundary may still be retracted by the
-  // end-of-take verification; nothing follows a retraction.
+  // provisional, then refined or retracted; a refined boundary may be refined again (a
+  // revision) or retracted; nothing follows a retraction.
   std::set<int> provisional, refined, retracted;
   int last_emitted = 0;
   for (const BoundaryEvent& e : events) {
@@ -66,7 +66,7 @@ TEST_P(StreamingOnTake, EveryRefinedOrRetractedIdWasProvisionalFirstAndIdsAreNot
     }
     EXPECT_TRUE(provisional.count(e.id)) << "id " << e.id << " decided before provisional";
     if (e.type == EventType::refined)
-      EXPECT_TRUE(refined.insert(e.id).second) << "id " << e.id << " refined twice";
+      refined.insert(e.id);
     else
       retracted.insert(e.id);
   }
@@ -200,19 +200,26 @@ TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
 }
 
 // With the defaults (the recurrence detector, the nearest-pose split over 2 s of each side),
-// offline is the stream run to its end: the same segments, to the frame.
+// offline is the stream run to its end: the same segments, to the frame. On 14_14 the twist's
+// cuts come 250 frames apart, so two are refined before the next is found and then revised.
 TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   for (const auto& [asf, amc] : {std::pair{"cmu/13.asf", "cmu/13_30.amc"},
+                                 std::pair{"cmu/14.asf", "cmu/14_14.amc"},
                                  std::pair{"cmu/86.asf", "cmu/86_01.amc"}}) {
     const Skeleton skeleton = read_asf(testing::data_path(asf));
     const Motion motion = read_amc(testing::data_path(amc), skeleton);
     const StreamParams params;
     StreamingSegmenter segmenter(skeleton, params);
-    (void)stream_take(skeleton, motion, segmenter);
+    std::map<int, int> refined_events;  // id -> how many
+    for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter))
+      if (e.type == EventType::refined) ++refined_events[e.id];
     const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
     EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries) << amc;
     EXPECT_GE(offline.boundaries.size(), 4u) << amc;
+    const auto revised = std::count_if(refined_events.begin(), refined_events.end(),
+                                       [](const auto& id_count) { return id_count.second > 1; });
+    EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 2 : 0) << amc;
   }
 }
 

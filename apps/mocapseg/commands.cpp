@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <set>
 #include <vector>
 
 #include "mocapseg/evaluation.hpp"
@@ -178,13 +179,24 @@ struct EvalCommand {
 
   static nlohmann::json delay_summary(const std::vector<nlohmann::json>& events,
                                       const std::string& type) {
+    // A boundary's delay is to its first event of the type: a revision (a later refined event
+    // of the same id) is counted apart.
     std::vector<int> delays;
-    for (const auto& e : events)
-      if (e.value("type", "") == type) delays.push_back(e.at("emitted_at").get<int>() - e.at("frame").get<int>());
+    std::set<int> seen;
+    int revisions = 0;
+    for (const auto& e : events) {
+      if (e.value("type", "") != type) continue;
+      if (!seen.insert(e.at("id").get<int>()).second) {
+        ++revisions;
+        continue;
+      }
+      delays.push_back(e.at("emitted_at").get<int>() - e.at("frame").get<int>());
+    }
     if (delays.empty()) return {{"count", 0}};
     const int median = percentile(delays, 0.5), p90 = percentile(delays, 0.9);
     const int max = *std::max_element(delays.begin(), delays.end());
-    return {{"count", delays.size()},     {"median_frames", median}, {"p90_frames", p90},
+    return {{"count", delays.size()},     {"revisions", revisions},
+            {"median_frames", median}, {"p90_frames", p90},
             {"max_frames", max},          {"median_s", median / kCmuFps},
             {"p90_s", p90 / kCmuFps},     {"max_s", max / kCmuFps}};
   }

@@ -12,7 +12,9 @@
 //   retraction and a new provisional) -> one pending region per peak.
 // Then, for both:
 //   refinement (refine_one and the GMM code, shared with offline) once both confidence regions
-//   around a pending region are stable -> refined or retracted event.
+//   around a pending region are stable -> refined or retracted event. A boundary refined before
+//   the next change was found is refined again if that change's pending region cuts into the
+//   frames its refinement modelled -> a second refined event (if it moves) or a retraction.
 #pragma once
 
 #include <future>
@@ -66,6 +68,8 @@ struct StreamParams {
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);
 
+/// A boundary's events: provisional, then refined (again when a revision moves it) or
+/// retracted (also after refined), never anything after retracted; `end` closes the stream.
 enum class EventType { provisional, refined, retracted, end };
 [[nodiscard]] std::string to_string(EventType type);
 
@@ -113,6 +117,10 @@ class StreamingSegmenter {
   /// Refinements started so far (each snapshots its neighbourhood: the one per-frame allocation
   /// besides events).
   [[nodiscard]] int refinements_started() const { return refinements_started_; }
+  /// Refinements whose outcome has taken effect (without `async_refinement`, the frame that
+  /// does this also runs the refinement; a revision that does not move its boundary emits no
+  /// event).
+  [[nodiscard]] int refinements_decided() const { return refinements_decided_; }
   /// The newest values of the detector's curves, for a live view.
   [[nodiscard]] CurvePoint latest_curves() const;
   /// What latest_curves() holds: {"names": [one or two], "max": the top of their scale,
@@ -164,6 +172,7 @@ class StreamingSegmenter {
     bool confirmed = false;
     bool refined = false;
     int frame = 0;        ///< refined boundary
+    int right_modelled = -1;  ///< last frame of the right side its refinement modelled
     /// A refinement under way: its outcome (the refined frame, or nothing to retract) takes
     /// effect at frame `due`, whether it ran on a worker thread or runs then.
     std::shared_future<std::optional<int>> job;
@@ -188,6 +197,9 @@ class StreamingSegmenter {
   [[nodiscard]] bool settled(const Change& change) const;
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
+  /// Refines changes_[index] again if the next change's pending region, found since, bounds
+  /// its right side before the last frame its refinement modelled.
+  void revise_if_bounded(std::size_t index);
   void apply_refinements(bool all);
   void reverify_all();
   /// Of boundaries `held` (relative to the first frame), those the offline minimum segment
@@ -225,6 +237,7 @@ class StreamingSegmenter {
   int next_id_ = 0;
   int open_peak_id_ = -1;  // the change of the score peak the picker last reported fresh
   int refinements_started_ = 0;
+  int refinements_decided_ = 0;
   double timestamp_ = 0;
 };
 
