@@ -180,8 +180,10 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   if (uses_score_peaks(params_)) {
     if (const auto update = peaks_.finish()) add_peak(*update);
   }
-  retract_near_end();
+  // Offline's order: every boundary is refined (each bounded by its neighbours' pending
+  // regions) before a too-short last segment merges away.
   refine_ready(true);
+  retract_near_end();
   reverify_all();
   BoundaryEvent end;
   end.type = EventType::end;
@@ -326,6 +328,9 @@ bool StreamingSegmenter::settled(const Change& change) const {
 
 void StreamingSegmenter::refine_ready(bool at_end) {
   const int now = frames_ - 1;
+  // At the end, refinements under way land first, so that each can still be revised against
+  // the changes the end has made final.
+  if (at_end) apply_refinements(true);
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& change = changes_[k];
     if (change.job.valid()) continue;

@@ -200,8 +200,9 @@ TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
 }
 
 // With the defaults (the recurrence detector, the nearest-pose split over 2 s of each side),
-// offline is the stream run to its end: the same segments, to the frame. On 14_14 the twist's
-// cuts come 250 frames apart, so two are refined before the next is found and then revised.
+// offline is the stream run to its end: the same segments, to the frame; with the divergence
+// detector too. On 14_14 the twist's recurrence cuts come 250 frames apart, so two are refined
+// before the next is found and then revised.
 TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   for (const auto& [asf, amc] : {std::pair{"cmu/13.asf", "cmu/13_30.amc"},
@@ -209,17 +210,23 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
                                  std::pair{"cmu/86.asf", "cmu/86_01.amc"}}) {
     const Skeleton skeleton = read_asf(testing::data_path(asf));
     const Motion motion = read_amc(testing::data_path(amc), skeleton);
-    const StreamParams params;
-    StreamingSegmenter segmenter(skeleton, params);
-    std::map<int, int> refined_events;  // id -> how many
-    for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter))
-      if (e.type == EventType::refined) ++refined_events[e.id];
-    const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
-    EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries) << amc;
-    EXPECT_GE(offline.boundaries.size(), 4u) << amc;
-    const auto revised = std::count_if(refined_events.begin(), refined_events.end(),
-                                       [](const auto& id_count) { return id_count.second > 1; });
-    EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 2 : 0) << amc;
+    const TakeFeatures features = compute_features(skeleton, motion);
+    for (const Method method : {Method::recurrence, Method::divergence}) {
+      StreamParams params;
+      params.segmenter.method = method;
+      StreamingSegmenter segmenter(skeleton, params);
+      std::map<int, int> refined_events;  // id -> how many
+      for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter))
+        if (e.type == EventType::refined) ++refined_events[e.id];
+      const Segmentation offline = segment_take(features, params.segmenter);
+      EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries)
+          << amc << ", " << to_string(method);
+      EXPECT_GE(offline.boundaries.size(), 2u) << amc << ", " << to_string(method);
+      if (method != Method::recurrence) continue;
+      const auto revised = std::count_if(refined_events.begin(), refined_events.end(),
+                                         [](const auto& id_count) { return id_count.second > 1; });
+      EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 2 : 0) << amc;
+    }
   }
 }
 
