@@ -82,6 +82,11 @@ ScorePeakPicker score_peak_picker(const SegmenterParams& params) {
           recurrence ? params.recurrence.confirmation : 0};
 }
 
+std::string score_label(Method method) {
+  return method == Method::recurrence ? "recurrence score (across / within nearest-pose distance)"
+                                      : "divergence score (nats/dim)";
+}
+
 namespace {
 
 /// Pairing the two feature sets' boundaries can leave segments shorter than min_segment (a change

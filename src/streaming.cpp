@@ -540,7 +540,7 @@ nlohmann::json StreamingSegmenter::curve_description() const {
   const double threshold = method == Method::recurrence ? params_.segmenter.recurrence.threshold
                                                         : params_.segmenter.divergence.threshold;
   // Three times the threshold shows a peak's height against it; higher values are clipped.
-  return {{"names", {to_string(method) + " score"}}, {"max", 3.0 * threshold},
+  return {{"names", {score_label(method)}}, {"max", 3.0 * threshold},
           {"threshold", threshold}};
 }
 

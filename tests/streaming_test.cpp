@@ -144,7 +144,8 @@ TEST_P(StreamingOnTake, LatestCurvesAreTheDetectorsAndLagByItsLookAhead) {
       EXPECT_LE(latest.first, 180.0);
       break;
     case Method::recurrence:
-      EXPECT_EQ(description["names"], nlohmann::json({"recurrence score"}));
+      EXPECT_EQ(description["names"],
+                nlohmann::json({"recurrence score (across / within nearest-pose distance)"}));
       EXPECT_EQ(description["threshold"], p.recurrence.threshold);
       // Scored on every step-th frame: the newest sample is the last such frame pushed.
       EXPECT_EQ(latest.frame, 1199 / p.recurrence.step * p.recurrence.step -
@@ -152,7 +153,7 @@ TEST_P(StreamingOnTake, LatestCurvesAreTheDetectorsAndLagByItsLookAhead) {
       EXPECT_GT(latest.first, 0.0);
       break;
     default:
-      EXPECT_EQ(description["names"], nlohmann::json({"divergence score"}));
+      EXPECT_EQ(description["names"], nlohmann::json({"divergence score (nats/dim)"}));
       EXPECT_EQ(description["threshold"], p.divergence.threshold);
       EXPECT_EQ(latest.frame, 1199 - (p.divergence.window - 1));
       EXPECT_GT(latest.first, 0.0);

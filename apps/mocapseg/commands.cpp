@@ -50,7 +50,7 @@ struct SegmentCommand {
         plot.truth = &labels;
       }
       if (result.score.size() > 0)  // the detector's own evidence, beside the CCFs
-        plot.extra.push_back({"detector score (nats/dim)", result.score, result.threshold});
+        plot.extra.push_back({score_label(params.method), result.score, result.threshold});
       write_svg_file(svg, result, plot);
     }
     if (format == "csv") {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "mocapseg/barbic.hpp"
@@ -54,6 +55,9 @@ struct SegmenterParams {
 /// the stream after `recurrence.confirmation` (recurrence) or min_segment - 1 frames
 /// (divergence).
 [[nodiscard]] ScorePeakPicker score_peak_picker(const SegmenterParams& params);
+
+/// The score of a scale-free detector by name and unit, for plots and live views.
+[[nodiscard]] std::string score_label(Method method);
 
 struct Segmentation {
   int frames = 0;
