@@ -373,7 +373,7 @@ void StreamingSegmenter::apply_refinements(bool all) {
     change.job = {};
     ++refinements_decided_;
     if (!outcome) {  // retracted: its neighbours become one confidence region
-      emit(EventType::retracted, change, change.pending.provisional);
+      emit(EventType::retracted, change, change.refined ? change.frame : change.pending.provisional);
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
       continue;
