@@ -244,7 +244,7 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
     // take's start, would leave a segment too short to keep (offline merges it away).
     if (candidate.frame < min_segment) return;
     for (const Change& c : changes_) {
-      const int at = c.refined ? c.frame : c.pending.provisional;
+      const int at = c.position();
       if (std::abs(at - candidate.frame) < min_segment) return;
     }
     Change change;
@@ -257,7 +257,7 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
   target->last_update = frames_ - 1;
   set_pending(*target);
   std::sort(changes_.begin(), changes_.end(), [](const Change& a, const Change& b) {
-    return (a.refined ? a.frame : a.pending.provisional) < (b.refined ? b.frame : b.pending.provisional);
+    return a.position() < b.position();
   });
   if (created) {
     for (const Change& c : changes_)
@@ -291,7 +291,7 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
   if (update.supersedes && open != changes_.end()) {
     // A higher score came after the open peak was confirmed (and perhaps refined): that
     // boundary is void, as offline never had it. (Refinement may have retracted it already.)
-    emit(EventType::retracted, *open, open->refined ? open->frame : open->pending.provisional);
+    emit(EventType::retracted, *open, open->position());
     changes_.erase(open);
   }
   if (update.fresh) {
@@ -373,7 +373,7 @@ void StreamingSegmenter::apply_refinements(bool all) {
     change.job = {};
     ++refinements_decided_;
     if (!outcome) {  // retracted: its neighbours become one confidence region
-      emit(EventType::retracted, change, change.refined ? change.frame : change.pending.provisional);
+      emit(EventType::retracted, change, change.position());
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
       continue;
@@ -390,8 +390,8 @@ void StreamingSegmenter::retract_near_end() {
   const int last_start = frames_ - params_.segmenter.coarse.min_segment;
   for (std::size_t k = changes_.size(); k-- > 0;) {
     const Change& c = changes_[k];
-    if ((c.refined ? c.frame : c.pending.provisional) <= last_start) break;
-    emit(EventType::retracted, c, c.refined ? c.frame : c.pending.provisional);
+    if (c.position() <= last_start) break;
+    emit(EventType::retracted, c, c.position());
     changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
   }
 }

@@ -76,7 +76,8 @@ void SegmenterOptions::add_to(CLI::App& c) {
                "recurrence: peak threshold (across / within nearest-pose distance)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--confirmation", p.recurrence.confirmation,
-               "recurrence: frames a score peak must stay highest to stand (0: min-segment - 1)")
+               "recurrence: frames with no higher score before a stream refines a peak (0: when "
+               "final, min-segment - 1)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--pending", p.recurrence.pending,
                "recurrence: frames either side of a peak that refinement may move it")

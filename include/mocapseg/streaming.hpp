@@ -177,6 +177,8 @@ class StreamingSegmenter {
     /// effect at frame `due`, whether it ran on a worker thread or runs then.
     std::shared_future<std::optional<int>> job;
     int due = 0;
+    /// Where the boundary is as far as the stream has said: refined, else provisional.
+    [[nodiscard]] int position() const { return refined ? frame : pending.provisional; }
   };
 
   /// `channels`, or their copy with each non-finite value replaced by the channel's last finite
