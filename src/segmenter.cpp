@@ -74,10 +74,14 @@ nlohmann::json to_json(const SegmenterParams& p) {
   };
 }
 
+double score_threshold(const SegmenterParams& params) {
+  return params.method == Method::recurrence ? params.recurrence.threshold
+                                             : params.divergence.threshold;
+}
+
 ScorePeakPicker score_peak_picker(const SegmenterParams& params) {
   const bool recurrence = params.method == Method::recurrence;
-  return {recurrence ? params.recurrence.threshold : params.divergence.threshold,
-          params.coarse.min_segment,
+  return {score_threshold(params), params.coarse.min_segment,
           recurrence ? params.recurrence.pending : params.divergence.window,
           recurrence ? params.recurrence.confirmation : 0};
 }
@@ -129,7 +133,7 @@ Segmentation detect_changes(const TakeFeatures& features, const SegmenterParams&
     const bool recurrence = params.method == Method::recurrence;
     result.score = recurrence ? recurrence_score(features, params.recurrence)
                               : divergence_score(features, params.divergence);
-    result.threshold = recurrence ? params.recurrence.threshold : params.divergence.threshold;
+    result.threshold = score_threshold(params);
     result.angle_candidates = result.distance_candidates =
         score_peaks(result.score, score_peak_picker(params));
     result.regions = build_fused_regions(result.angle_candidates, result.frames);

@@ -534,13 +534,11 @@ CurvePoint StreamingSegmenter::latest_curves() const {
 }
 
 nlohmann::json StreamingSegmenter::curve_description() const {
-  const Method method = params_.segmenter.method;
   if (!uses_score_peaks(params_))
     return {{"names", {"angle CCF", "distance CCF"}}, {"max", 180.0}, {"threshold", nullptr}};
-  const double threshold = method == Method::recurrence ? params_.segmenter.recurrence.threshold
-                                                        : params_.segmenter.divergence.threshold;
+  const double threshold = score_threshold(params_.segmenter);
   // Three times the threshold shows a peak's height against it; higher values are clipped.
-  return {{"names", {score_label(method)}}, {"max", 3.0 * threshold},
+  return {{"names", {score_label(params_.segmenter.method)}}, {"max", 3.0 * threshold},
           {"threshold", threshold}};
 }
 

@@ -56,6 +56,9 @@ struct SegmenterParams {
 /// (divergence).
 [[nodiscard]] ScorePeakPicker score_peak_picker(const SegmenterParams& params);
 
+/// The peak threshold of a scale-free detector (recurrence, divergence) on its score.
+[[nodiscard]] double score_threshold(const SegmenterParams& params);
+
 /// The score of a scale-free detector by name and unit, for plots and live views.
 [[nodiscard]] std::string score_label(Method method);
 
