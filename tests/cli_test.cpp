@@ -103,6 +103,42 @@ TEST(Cli, EmptyAndMissingFilesFailCleanly) {
   EXPECT_NE(run.exit_code, 0);
 }
 
+TEST(Cli, SegmentAndStreamReadABvhTake) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string bvh = testing::data_path("bvh/131_01.bvh");
+  CliRun run = run_cli("segment --bvh " + bvh + " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto offline = nlohmann::json::parse(run.output);
+  EXPECT_EQ(offline["take"], "131_01");
+  EXPECT_EQ(offline["frames"], 994);
+  run = run_cli("stream --bvh " + bvh + " 2>/dev/null | tail -n 1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto end = nlohmann::json::parse(run.output);
+  EXPECT_EQ(end["type"], "end");
+  EXPECT_EQ(end["segments"], offline["segments"]);  // the stream ends as offline, as for AMC
+
+  run = run_cli("segment --bvh " + bvh + " --asf " + testing::data_path("cmu/13.asf"));
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("excludes"), std::string::npos) << run.output;
+  run = run_cli("segment --asf " + testing::data_path("cmu/13.asf"));
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("give a take"), std::string::npos) << run.output;
+}
+
+TEST(Cli, ABvhTakeAtAnotherFrameRateIsSegmentedWithAWarning) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  std::ifstream in(testing::data_path("bvh/131_01.bvh"), std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("Frame Time:");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find('\n', at) - at, "Frame Time: 0.0166667");
+  const std::string sixty = write_temp("sixty.bvh", text);
+  const CliRun run = run_cli("segment --bvh " + sixty + " --format csv");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find(sixty + ": 60"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("assumes 120"), std::string::npos) << run.output;
+}
+
 TEST(Cli, TruncatedLastFrameIsReportedAndDropped) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   std::ifstream in(testing::data_path("cmu/13_30.amc"), std::ios::binary);

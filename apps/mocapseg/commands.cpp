@@ -28,7 +28,7 @@ struct SegmentCommand {
 
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand("segment", "segment one take offline, print JSON or CSV");
-    add_take_options(*c, take, true);
+    add_take_options(*c, take);
     segmenter.add_to(*c);
     c->add_option("--format", format, "json | csv")
         ->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
@@ -114,8 +114,8 @@ struct EvalCommand {
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand(
         "eval", "score segmentations against human labels: a JSON segmentation on stdin, one take "
-                "(--asf/--amc) or every take of a --suite");
-    add_take_options(*c, take, false);
+                "(--asf/--amc or --bvh) or every take of a --suite");
+    add_take_options(*c, take);
     segmenter.add_to(*c);
     c->add_option("--truth", truth, "human labels (format A or B)")->check(CLI::ExistingFile);
     c->add_option("--suite", suite, "file of 'ASF AMC TRUTH' lines")->check(CLI::ExistingFile);
@@ -207,7 +207,7 @@ struct EvalCommand {
       for (const SuiteEntry& entry : read_suite(suite)) rows.push_back(score_take(entry.take, entry.truth));
     } else if (truth.empty()) {
       throw CLI::ValidationError("eval needs --truth (or --suite)");
-    } else if (!take.amc.empty()) {
+    } else if (take.given()) {
       rows.push_back(score_take(take, truth));
     } else {
       rows.push_back(score_stdin());
@@ -235,7 +235,7 @@ struct StreamCommand {
     CLI::App* c = app.add_subcommand(
         "stream", "run a take through the streaming segmenter as fast as possible; JSON Lines "
                   "events on stdout");
-    add_take_options(*c, take, true);
+    add_take_options(*c, take);
     segmenter.add_to(*c);
     add_stream_options(*c, stream);
     c->callback([this] { run(); });

@@ -99,7 +99,7 @@ struct CompareCommand {
     CLI::App* c = app.add_subcommand(
         "compare", "score several segmenters on the same takes (one take, or every take of a "
                    "--suite): segments, error rates, boundary P/R/F1, coverage, runtime");
-    add_take_options(*c, take, false);
+    add_take_options(*c, take);
     segmenter.add_to(*c);
     c->add_option("--truth", truth, "human labels of the --asf/--amc take")
         ->check(CLI::ExistingFile);
@@ -145,7 +145,7 @@ struct StabilityCommand {
         "stability", "how causal each change detector is: its detection stage re-run on growing "
                      "prefixes of a take; when each boundary of the whole take appears for good, "
                      "and which ones some prefix announces that the whole take does not");
-    add_take_options(*c, take, false);
+    add_take_options(*c, take);
     segmenter.add_to(*c);
     c->add_option("--suite", suite, "file of 'ASF AMC TRUTH' lines")->check(CLI::ExistingFile);
     c->add_option("--methods", methods, "change detectors, comma-separated")

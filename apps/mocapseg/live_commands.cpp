@@ -71,15 +71,13 @@ OverflowPolicy overflow_policy(const std::string& overflow, bool lossless_source
 
 /// Source options shared by replay and latency: the take and its pacing.
 struct SourceOptions {
-  std::string asf, amc, bvh;
+  TakeOptions take;  // its --frames is not used: --from and --to choose the frames
   std::string speed = "1";
   bool loop = false;
   int from = 0, to = -1;
 
   void add_to(CLI::App& c) {
-    c.add_option("--asf", asf, "ASF skeleton")->check(CLI::ExistingFile);
-    c.add_option("--amc", amc, "AMC motion")->check(CLI::ExistingFile);
-    c.add_option("--bvh", bvh, "BVH take (instead of --asf/--amc)")->check(CLI::ExistingFile);
+    add_take_files(c, take);
     c.add_option("--speed", speed, "times real time, 0.25 .. 16, or 'max'")->capture_default_str();
     c.add_flag("--loop", loop, "start again at --from after --to, until interrupted");
     c.add_option("--from", from, "first frame, 0-based")->check(CLI::NonNegativeNumber);
@@ -96,12 +94,12 @@ struct SourceOptions {
   }
 
   [[nodiscard]] replay::ReplayDriver open() const {
-    if (!bvh.empty()) return replay::open_take(bvh, "", replay_options());
-    if (asf.empty() || amc.empty()) throw CLI::ValidationError("give --asf and --amc, or --bvh");
-    return replay::open_take(asf, amc, replay_options());
+    take.require();
+    if (!take.bvh.empty()) return replay::open_take(take.bvh, "", replay_options());
+    return replay::open_take(take.asf, take.amc, replay_options());
   }
 
-  [[nodiscard]] std::string take() const { return take_name(bvh.empty() ? amc : bvh); }
+  [[nodiscard]] std::string name() const { return take.name(); }
 
   [[nodiscard]] OverflowPolicy overflow_policy(const std::string& overflow) const {
     return cli::overflow_policy(overflow, speed == "max");
@@ -318,10 +316,10 @@ struct ReplayCommand {
       Takes takes(driver.skeleton(),
                   {stream, outputs.ring, source.overflow_policy(outputs.overflow), "", view},
                   fanout, outputs);
-      takes.begin(source.take());
+      takes.begin(source.name());
       driver.start([&](const Frame& frame) { takes.on_frame(frame); });
-      wait_for(driver, "replay " + source.take());
-      throw_if_failed(driver, "replay " + source.take());
+      wait_for(driver, "replay " + source.name());
+      throw_if_failed(driver, "replay " + source.name());
       takes.end();
     }
     fanout.stop();
@@ -550,7 +548,7 @@ struct LatencyCommand {
       // Built in place: a driver owns a thread and neither copies nor moves.
       drivers.emplace_back(new replay::ReplayDriver(source.open()));
       runtime::SessionOptions options{stream, 1024, source.overflow_policy("auto"),
-                                      source.take() + "#" + std::to_string(i)};
+                                      source.name() + "#" + std::to_string(i)};
       sessions.push_back(
           std::make_unique<runtime::LiveSession>(drivers.back()->skeleton(), options, fanout));
     }
@@ -561,8 +559,8 @@ struct LatencyCommand {
           [session](const Frame& frame) { session->on_frame(frame); });
     }
     for (auto& driver : drivers) {
-      wait_for(*driver, "latency " + source.take());
-      throw_if_failed(*driver, "latency " + source.take());
+      wait_for(*driver, "latency " + source.name());
+      throw_if_failed(*driver, "latency " + source.name());
     }
     for (auto& session : sessions) session->finish();
     fanout.stop();
@@ -589,7 +587,7 @@ struct LatencyCommand {
       const auto errors = driver->pacing_errors();
       pacing.insert(pacing.end(), errors.begin(), errors.end());
     }
-    return {{"take", source.take()},
+    return {{"take", source.name()},
             {"speed", source.speed},
             {"streams", streams},
             {"wall_seconds", seconds},

@@ -4,13 +4,15 @@
 
 namespace mocapseg::cli {
 
-void add_take_options(CLI::App& command, TakeOptions& take, bool required) {
+void add_take_files(CLI::App& command, TakeOptions& take) {
   auto* asf = command.add_option("--asf", take.asf, "ASF skeleton file")->check(CLI::ExistingFile);
   auto* amc = command.add_option("--amc", take.amc, "AMC motion file")->check(CLI::ExistingFile);
-  if (required) {
-    asf->required();
-    amc->required();
-  }
+  command.add_option("--bvh", take.bvh, "BVH take, instead of --asf/--amc (120 fps, CMU's joint names)")
+      ->check(CLI::ExistingFile)->excludes(asf)->excludes(amc);
+}
+
+void add_take_options(CLI::App& command, TakeOptions& take) {
+  add_take_files(command, take);
   command.add_option("--frames", take.frames, "use only the first N frames (0 = all)")
       ->check(CLI::NonNegativeNumber);
 }
@@ -163,8 +165,8 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
         ->check(CLI::PositiveNumber)->capture_default_str();
 }
 
-std::string take_name(const std::string& amc_path) {
-  return std::filesystem::path(amc_path).stem().string();
+std::string take_name(const std::string& motion_path) {
+  return std::filesystem::path(motion_path).stem().string();
 }
 
 }  // namespace mocapseg::cli

@@ -9,13 +9,28 @@
 
 namespace mocapseg::cli {
 
+/// Take name from a motion file's path: "../x/13_30.amc" -> "13_30".
+[[nodiscard]] std::string take_name(const std::string& motion_path);
+
+/// One take: an ASF skeleton with its AMC motion, or a BVH file (skeleton and motion in one).
 struct TakeOptions {
   std::string asf;
   std::string amc;
+  std::string bvh;
   int frames = 0;  ///< 0 = all
+  [[nodiscard]] bool given() const { return !bvh.empty() || (!asf.empty() && !amc.empty()); }
+  /// Throws CLI::ValidationError unless given().
+  void require() const {
+    if (!given()) throw CLI::ValidationError("give a take: --asf and --amc, or --bvh");
+  }
+  [[nodiscard]] std::string name() const { return take_name(bvh.empty() ? amc : bvh); }
 };
 
-void add_take_options(CLI::App& command, TakeOptions& take, bool required);
+/// --asf, --amc and --bvh (which excludes the other two). A command that needs a take checks
+/// TakeOptions::given() (load_take does).
+void add_take_files(CLI::App& command, TakeOptions& take);
+/// The files and --frames: the offline commands' take.
+void add_take_options(CLI::App& command, TakeOptions& take);
 
 /// Binds every SegmenterParams field to a flag; defaults are the struct's (the paper's) values.
 class SegmenterOptions {
@@ -33,8 +48,5 @@ class SegmenterOptions {
 
 /// Binds the streaming parameters (window, cadence, history, S, L, context).
 void add_stream_options(CLI::App& command, StreamParams& stream);
-
-/// Take name from an AMC path: "../x/13_30.amc" -> "13_30".
-[[nodiscard]] std::string take_name(const std::string& amc_path);
 
 }  // namespace mocapseg::cli

@@ -2,19 +2,44 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "mocapseg/bvh.hpp"
+
 namespace mocapseg::cli {
 
+namespace {
+
+/// The BVH's skeleton and motion, cut to `max_frames` (> 0). Every parameter counts 120-fps
+/// frames, so another rate is reported: durations would scale by its ratio to 120.
+void read_bvh_take(const std::string& path, int max_frames, LoadedTake& take) {
+  BvhTake bvh = read_bvh(path);
+  if (std::abs(bvh.fps() - kCmuFps) > 0.5)
+    std::cerr << "mocapseg: warning: " << path << ": " << std::round(bvh.fps() * 100) / 100
+              << " fps; every frame count (windows, segment lengths) assumes 120\n";
+  if (max_frames > 0 && max_frames < bvh.motion.frames())
+    bvh.motion.channels.conservativeResize(max_frames, Eigen::NoChange);
+  take.skeleton = std::move(bvh.skeleton);
+  take.motion = std::move(bvh.motion);
+}
+
+}  // namespace
+
 LoadedTake load_take(const TakeOptions& options) {
+  options.require();
   LoadedTake take;
-  take.name = take_name(options.amc);
-  take.skeleton = read_asf(options.asf);
-  take.motion = read_amc(options.amc, take.skeleton, options.frames);
+  take.name = options.name();
+  if (!options.bvh.empty()) {
+    read_bvh_take(options.bvh, options.frames, take);
+  } else {
+    take.skeleton = read_asf(options.asf);
+    take.motion = read_amc(options.amc, take.skeleton, options.frames);
+  }
   for (const std::string& warning : take.motion.warnings)
     std::cerr << "mocapseg: warning: " << warning << '\n';
   take.features = compute_features(take.skeleton, take.motion);
@@ -46,9 +71,9 @@ std::vector<SuiteEntry> read_suite(const std::string& path) {
 std::vector<SuiteEntry> selected_takes(const TakeOptions& take, const std::string& truth,
                                        const std::string& suite, bool needs_truth,
                                        const std::string& command) {
-  if (suite.empty() && (take.asf.empty() || take.amc.empty() || (needs_truth && truth.empty())))
-    throw CLI::ValidationError(command + " needs --asf, --amc" + (needs_truth ? " and --truth" : "") +
-                               ", or --suite");
+  if (suite.empty() && (!take.given() || (needs_truth && truth.empty())))
+    throw CLI::ValidationError(command + " needs --asf and --amc (or --bvh)" +
+                               (needs_truth ? " with --truth" : "") + ", or --suite");
   std::vector<SuiteEntry> list;
   if (suite.empty()) {
     SuiteEntry& entry = list.emplace_back();

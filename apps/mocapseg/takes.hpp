@@ -17,7 +17,8 @@ struct LoadedTake {
   TakeFeatures features;
 };
 
-/// Reads the skeleton and motion, reports the motion's warnings on stderr, computes the features.
+/// Reads the skeleton and motion (ASF/AMC or BVH), reports the motion's warnings on stderr,
+/// computes the features. Throws CLI::ValidationError when `options` name no take.
 [[nodiscard]] LoadedTake load_take(const TakeOptions& options);
 
 struct SuiteEntry {
