@@ -139,6 +139,24 @@ TEST(Cli, ABvhTakeAtAnotherFrameRateIsSegmentedWithAWarning) {
   EXPECT_NE(run.output.find("assumes 120"), std::string::npos) << run.output;
 }
 
+TEST(Cli, TakesShorterThanAnyWindowAreOneSegmentOfflineAndStreamed) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string take = take_args(testing::data_path("cmu/13_30.amc"));
+  for (const char* method : {"recurrence", "divergence", "paper"}) {
+    for (const int frames : {1, 2, 100}) {
+      const std::string args = take + " --method " + method + " --frames " + std::to_string(frames);
+      const CliRun offline = run_cli("segment " + args + " 2>/dev/null");
+      ASSERT_EQ(offline.exit_code, 0) << method << " " << frames << ": " << offline.output;
+      const CliRun streamed = run_cli("stream " + args + " 2>/dev/null | tail -n 1");
+      ASSERT_EQ(streamed.exit_code, 0) << method << " " << frames << ": " << streamed.output;
+      const auto segments = nlohmann::json::parse(offline.output)["segments"];
+      ASSERT_EQ(segments.size(), 1u) << method << " " << frames;
+      EXPECT_EQ(segments[0]["end"], frames - 1);
+      EXPECT_EQ(nlohmann::json::parse(streamed.output)["segments"], segments) << method << " " << frames;
+    }
+  }
+}
+
 TEST(Cli, TruncatedLastFrameIsReportedAndDropped) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   std::ifstream in(testing::data_path("cmu/13_30.amc"), std::ios::binary);

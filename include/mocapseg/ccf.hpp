@@ -62,7 +62,8 @@ struct CcfParams {
   double sigma = 7.0;  ///< eq. (13)'s mu_2, frames (paper section 5: 7)
 };
 
-/// The whole offline chain for one feature set: PPCA fit, eq. (11), (13), (14).
+/// The whole offline chain for one feature set: PPCA fit, eq. (11), (13), (14). Fewer than two
+/// frames give a flat CCF (no model).
 struct Ccf {
   PpcaModel model;
   Eigen::VectorXd raw;         ///< Z
