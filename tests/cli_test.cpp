@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,6 +14,8 @@
 #include <vector>
 
 #include "data_paths.hpp"
+#include "mocapseg/acclaim.hpp"
+#include "mocapseg/evaluation.hpp"
 
 namespace mocapseg {
 namespace {
@@ -155,6 +158,37 @@ TEST(Cli, TakesShorterThanAnyWindowAreOneSegmentOfflineAndStreamed) {
       EXPECT_EQ(nlohmann::json::parse(streamed.output)["segments"], segments) << method << " " << frames;
     }
   }
+}
+
+// scripts/splice_takes.py (the spliced takes of scripts/splice-eval.sh): each take is whole
+// pieces of its source's frames, and its truth ends where the take does.
+TEST(Cli, SplicedTakesAreWholePiecesOfTheirSourceWithTruthAtTheSplices) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto out = std::filesystem::temp_directory_path() / "mocapseg_cli_splice";
+  std::filesystem::remove_all(out);
+  const std::string generate = "python3 " + std::string(MOCAPSEG_SOURCE_DIR) +
+                               "/scripts/splice_takes.py " + testing::data_path("") + " " +
+                               out.string() + " --per-take 1 --seed 3 2>&1";
+  ASSERT_EQ(std::system(generate.c_str()), 0) << generate;
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
+  const Motion source = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
+  const Motion spliced = read_amc((out / "splice_13_30_00.amc").string(), skeleton);
+  const Truth truth = read_truth((out / "splice_13_30_00.txt").string(), spliced.frames());
+  ASSERT_GE(truth.segments.size(), 4u);
+  EXPECT_EQ(truth.segments.back().end, spliced.frames() - 1);
+  for (const Interval& piece : truth.segments) {
+    // The source frame the piece starts at; every later frame of the piece follows it there.
+    int from = -1;
+    for (int t = 0; t < source.frames() && from < 0; ++t)
+      if (source.channels.row(t) == spliced.channels.row(piece.start)) from = t;
+    ASSERT_GE(from, 0) << "piece at " << piece.start;
+    for (int k = 0; k < piece.length(); ++k)
+      ASSERT_EQ(source.channels.row(from + k), spliced.channels.row(piece.start + k))
+          << "piece at " << piece.start << ", frame " << k;
+  }
+  const CliRun run = run_cli("eval --suite " + (out / "suite.txt").string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("splice_86_01_00"), std::string::npos) << run.output;
 }
 
 TEST(Cli, TruncatedLastFrameIsReportedAndDropped) {
