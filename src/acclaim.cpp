@@ -11,7 +11,8 @@
 namespace mocapseg {
 
 ParseError::ParseError(const std::string& file, int line, const std::string& message)
-    : std::runtime_error(file + ":" + std::to_string(line) + ": " + message),
+    : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+                         message),
       file_(file),
       line_(line) {}
 

@@ -112,7 +112,8 @@ template <typename Parse>
     parse();
   } catch (const ParseError& error) {
     const std::string what = error.what();
-    const std::string prefix = source + ":" + std::to_string(line) + ":";
+    // Line 0 (nothing read: an empty file) is left out of the message.
+    const std::string prefix = source + (line > 0 ? ":" + std::to_string(line) : "") + ":";
     if (error.line() != line)
       return ::testing::AssertionFailure()
              << "line " << error.line() << ", expected " << line << ": " << what;

@@ -219,6 +219,13 @@ TEST(BvhReader, MalformedFilesNameTheLine) {
   expect_parse_error(replace_line(tiny, 32, "Frame Time: 0"), 32, "positive 'Frame Time:'");
   expect_parse_error(replace_line(tiny, 31, "Frames: 1"), 34, "more frames than 'Frames: 1'");
   expect_parse_error(replace_line(tiny, 1, "HIERARCHIE"), 1, "expected 'HIERARCHY'");
+  try {  // an empty file has no line to name
+    (void)parse_bvh("", "empty.bvh");
+    ADD_FAILURE() << "no ParseError for an empty file";
+  } catch (const ParseError& error) {
+    EXPECT_EQ(error.line(), 0);
+    EXPECT_EQ(std::string(error.what()).rfind("empty.bvh: expected 'HIERARCHY'", 0), 0u) << error.what();
+  }
 }
 
 TEST(BvhReader, TruncatedLastFrameIsDroppedWithAWarning) {

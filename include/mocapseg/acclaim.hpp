@@ -15,7 +15,8 @@
 
 namespace mocapseg {
 
-/// A parse error; what() reads `file:line: what was expected`.
+/// A parse error; what() reads `file:line: what was expected`, or `file: ...` when no line was
+/// read (an empty file: line 0).
 class ParseError : public std::runtime_error {
  public:
   ParseError(const std::string& file, int line, const std::string& message);
