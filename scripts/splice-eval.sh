@@ -5,6 +5,7 @@
 # +-120 frames over the spliced takes of each source take, then over all of them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+[ -d ../shared/data/cmu ] || { echo "splice-eval: needs the shared data at ../shared/data" >&2; exit 1; }
 cli=./build/mocapseg
 [ -x $cli ] || bash scripts/build.sh >/dev/null
 per_take=50 seed=1
