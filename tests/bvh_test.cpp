@@ -93,7 +93,12 @@ TEST(BvhReader, TinyTakeStructure) {
   const BvhTake take = parse_bvh(kTinyBvh, "tiny.bvh", 1.0);
   EXPECT_DOUBLE_EQ(take.frame_time, 0.01);
   EXPECT_DOUBLE_EQ(take.fps(), 100.0);
-  EXPECT_TRUE(take.motion.warnings.empty());
+  // Not 120 fps, the rate every segmenter parameter counts frames at: said, not refused.
+  ASSERT_EQ(take.motion.warnings.size(), 1U);
+  EXPECT_EQ(take.motion.warnings[0],
+            "tiny.bvh:32: 100 fps; every frame count (windows, segment lengths) assumes 120");
+  EXPECT_TRUE(parse_bvh(replace_line(kTinyBvh, 32, "Frame Time: 0.0083333"), "tiny.bvh")
+                  .motion.warnings.empty());
   ASSERT_EQ(take.motion.frames(), 2);
   ASSERT_EQ(take.joints.size(), 4U);
   EXPECT_EQ(take.joints[0].name, "Hips");
@@ -229,7 +234,7 @@ TEST(BvhReader, MalformedFilesNameTheLine) {
 }
 
 TEST(BvhReader, TruncatedLastFrameIsDroppedWithAWarning) {
-  const std::string tiny = kTinyBvh;
+  const std::string tiny = replace_line(kTinyBvh, 32, "Frame Time: 0.0083333");  // 120 fps
   for (const std::string& cut :
        {std::string("10 20 30 90 0 0 90"), std::string("10 20 30 90 0 0 90 90 0 0 0 90 0 0 -")}) {
     const BvhTake take = parse_bvh(replace_line(tiny, 34, cut), "tiny.bvh");

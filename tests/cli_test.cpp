@@ -136,10 +136,12 @@ TEST(Cli, ABvhTakeAtAnotherFrameRateIsSegmentedWithAWarning) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, text.find('\n', at) - at, "Frame Time: 0.0166667");
   const std::string sixty = write_temp("sixty.bvh", text);
-  const CliRun run = run_cli("segment --bvh " + sixty + " --format csv");
-  EXPECT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_NE(run.output.find(sixty + ": 60"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find("assumes 120"), std::string::npos) << run.output;
+  for (const std::string command : {"segment --format csv", "replay --speed max --quiet"}) {
+    const CliRun run = run_cli(command + " --bvh " + sixty);
+    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.output;
+    EXPECT_NE(run.output.find(sixty + ":187: 60 fps; every frame count"), std::string::npos)
+        << command << ": " << run.output;
+  }
 }
 
 TEST(Cli, TakesShorterThanAnyWindowAreOneSegmentOfflineAndStreamed) {

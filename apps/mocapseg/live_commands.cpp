@@ -93,10 +93,16 @@ struct SourceOptions {
     return options;
   }
 
+  /// The take's driver (open_take tells a BVH from an ASF/AMC by extension).
   [[nodiscard]] replay::ReplayDriver open() const {
     take.require();
-    if (!take.bvh.empty()) return replay::open_take(take.bvh, "", replay_options());
-    return replay::open_take(take.asf, take.amc, replay_options());
+    return replay::open_take(take.bvh.empty() ? take.asf : take.bvh, take.amc, replay_options());
+  }
+
+  /// The motion's warnings (a truncated last frame, a frame rate other than 120) to stderr.
+  static void report_warnings(const replay::ReplayDriver& driver) {
+    for (const std::string& warning : driver.motion().warnings)
+      std::cerr << "mocapseg: warning: " << warning << '\n';
   }
 
   [[nodiscard]] std::string name() const { return take.name(); }
@@ -308,6 +314,7 @@ struct ReplayCommand {
   void run() {
     std::signal(SIGINT, on_interrupt);
     replay::ReplayDriver driver = source.open();
+    SourceOptions::report_warnings(driver);
     stream.segmenter = segmenter.params();
     outputs.fps = driver.options().fps > 0 ? driver.options().fps : kCmuFps;
     sinks::EventFanout fanout;
@@ -547,6 +554,7 @@ struct LatencyCommand {
     for (int i = 0; i < streams; ++i) {
       // Built in place: a driver owns a thread and neither copies nor moves.
       drivers.emplace_back(new replay::ReplayDriver(source.open()));
+      if (i == 0) SourceOptions::report_warnings(*drivers.back());  // every stream plays the same take
       runtime::SessionOptions options{stream, 1024, source.overflow_policy("auto"),
                                       source.name() + "#" + std::to_string(i)};
       sessions.push_back(

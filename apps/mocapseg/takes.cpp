@@ -2,7 +2,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -13,29 +12,16 @@
 
 namespace mocapseg::cli {
 
-namespace {
-
-/// The BVH's skeleton and motion, cut to `max_frames` (> 0). Every parameter counts 120-fps
-/// frames, so another rate is reported: durations would scale by its ratio to 120.
-void read_bvh_take(const std::string& path, int max_frames, LoadedTake& take) {
-  BvhTake bvh = read_bvh(path);
-  if (std::abs(bvh.fps() - kCmuFps) > 0.5)
-    std::cerr << "mocapseg: warning: " << path << ": " << std::round(bvh.fps() * 100) / 100
-              << " fps; every frame count (windows, segment lengths) assumes 120\n";
-  if (max_frames > 0 && max_frames < bvh.motion.frames())
-    bvh.motion.channels.conservativeResize(max_frames, Eigen::NoChange);
-  take.skeleton = std::move(bvh.skeleton);
-  take.motion = std::move(bvh.motion);
-}
-
-}  // namespace
-
 LoadedTake load_take(const TakeOptions& options) {
   options.require();
   LoadedTake take;
   take.name = options.name();
   if (!options.bvh.empty()) {
-    read_bvh_take(options.bvh, options.frames, take);
+    BvhTake bvh = read_bvh(options.bvh);
+    if (options.frames > 0 && options.frames < bvh.motion.frames())
+      bvh.motion.channels.conservativeResize(options.frames, Eigen::NoChange);
+    take.skeleton = std::move(bvh.skeleton);
+    take.motion = std::move(bvh.motion);
   } else {
     take.skeleton = read_asf(options.asf);
     take.motion = read_amc(options.amc, take.skeleton, options.frames);
