@@ -378,11 +378,15 @@ void StreamingSegmenter::apply_refinements(bool all) {
       --k;
       continue;
     }
-    const bool moves = !change.refined || change.frame != *outcome;
-    change.refined = true;
-    change.frame = *outcome;
-    if (moves) emit(EventType::refined, change, change.frame);  // a revision may not move it
+    set_refined(change, *outcome);
   }
+}
+
+void StreamingSegmenter::set_refined(Change& change, int frame) {
+  const bool moves = !change.refined || change.frame != frame;  // a revision may not move it
+  change.refined = true;
+  change.frame = frame;
+  if (moves) emit(EventType::refined, change, frame);
 }
 
 void StreamingSegmenter::retract_near_end() {
@@ -475,11 +479,7 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
                       std::min(right_end, pending.end + params_.context)};
   change.right_modelled = span.end;
   if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {
-    // Too little on one side to model it: the provisional frame stands.
-    const bool moves = !change.refined || change.frame != change.pending.provisional;
-    change.refined = true;
-    change.frame = change.pending.provisional;
-    if (moves) emit(EventType::refined, change, change.frame);
+    set_refined(change, change.pending.provisional);  // too little on one side to model it
     return;
   }
   // The offline code on this neighbourhood: two confidence regions around one pending region,

@@ -203,6 +203,8 @@ class StreamingSegmenter {
   /// its right side before the last frame its refinement modelled.
   void revise_if_bounded(std::size_t index);
   void apply_refinements(bool all);
+  /// Marks `change` refined at `frame`; a refined event unless it was refined there already.
+  void set_refined(Change& change, int frame);
   void reverify_all();
   /// Of boundaries `held` (relative to the first frame), those the offline minimum segment
   /// keeps: a shorter segment merges into the neighbour of closer mean CCF level.
