@@ -6,9 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <span>
-#include <sstream>
 
-#include "mocapseg/types.hpp"
 #include "text_lines.hpp"
 
 namespace mocapseg {
@@ -207,14 +205,6 @@ class BvhParser {
     if (token_index_ < lines_.tokens().size())
       fail("expected the end of the line after 'Frame Time:', got '" +
            std::string(lines_.tokens()[token_index_]) + "'");
-    // Every segmenter parameter counts 120-fps frames: at another rate each duration scales.
-    const double fps = 1.0 / frame_time_;
-    if (std::abs(fps - kCmuFps) > 0.5) {
-      std::ostringstream warning;
-      warning << source_ << ":" << lines_.number() << ": " << std::round(fps * 100) / 100
-              << " fps; every frame count (windows, segment lengths) assumes 120";
-      warnings_.push_back(warning.str());
-    }
   }
 
   void read_frames() {

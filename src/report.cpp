@@ -26,14 +26,14 @@ nlohmann::json segments_json(const std::vector<Interval>& segments) {
   return list;
 }
 
-nlohmann::json segmentation_json(const std::string& take, const Segmentation& result,
+nlohmann::json segmentation_json(const std::string& take, double fps, const Segmentation& result,
                                  const nlohmann::json& params) {
   const nlohmann::json segments = segments_json(result.segments);
   std::vector<Interval> pending;
   for (const PendingRegion& p : result.regions.pending) pending.push_back(p.frames);
   return {{"take", take},
           {"frames", result.frames},
-          {"fps", kCmuFps},
+          {"fps", fps},
           {"segments", segments},
           {"boundaries", result.boundaries},
           {"confidence", intervals_json(result.regions.confidence)},

@@ -28,6 +28,23 @@ std::string to_string(Method method) {
   return "unknown";
 }
 
+SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
+  const auto scale = [fps](int& frames) { frames = frames_at_rate(frames, fps); };
+  scale(p.divergence.window);  // first: frames_at_rate rejects a bad fps
+  p.ccf.sigma *= fps / kCmuFps;
+  for (int* frames : {&p.recurrence.before, &p.recurrence.after, &p.recurrence.step,
+                      &p.recurrence.exclusion, &p.recurrence.pending, &p.recurrence.confirmation})
+    scale(*frames);
+  scale(p.coarse.min_segment);
+  scale(p.regions.pair_gap);
+  scale(p.refine.context);
+  scale(p.verify.sample_step);
+  for (int* frames : {&p.pca.initial_frames, &p.pca.lag, &p.pca.first_test,
+                      &p.ppca.initial_frames, &p.ppca.window, &p.ppca.step})
+    scale(*frames);
+  return p;
+}
+
 nlohmann::json to_json(const SegmenterParams& p) {
   return {
       {"method", to_string(p.method)},
@@ -59,6 +76,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"seed", p.refine.gmm.seed},
       {"gmm_context", p.refine.context},
       {"min_divergence", p.verify.min_divergence},
+      {"divergence_sample_step", p.verify.sample_step},
       {"min_novelty", p.verify.min_novelty},
       {"pca_initial_frames", p.pca.initial_frames},
       {"pca_tau", p.pca.tau},

@@ -25,6 +25,14 @@ nlohmann::json to_json(const StreamParams& p) {
   return json;
 }
 
+StreamParams at_frame_rate(StreamParams p, double fps) {
+  p.segmenter = at_frame_rate(p.segmenter, fps);
+  for (int* frames : {&p.ppca_window, &p.normalise_window, &p.resolve_every, &p.stable_frames,
+                      &p.min_side, &p.context, &p.refine_delay})
+    *frames = frames_at_rate(*frames, fps);
+  return p;
+}
+
 std::string to_string(EventType type) {
   switch (type) {
     case EventType::provisional: return "provisional";

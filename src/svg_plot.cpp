@@ -356,7 +356,7 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
   const double frame_step = nice_step(frames, axis.width / 110);
   std::vector<double> frame_ticks;
   for (double f = 0; f <= frames + 1e-9; f += frame_step) frame_ticks.push_back(f);
-  const double seconds = frames / kCmuFps;
+  const double seconds = frames / options.fps;
   const double second_step = nice_step(seconds, axis.width / 90);
 
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << num(width)
@@ -380,7 +380,7 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
   write_text(out, axis.left, 22, options.title, "start", 16, " font-weight=\"bold\"");
   char summary[160];
   std::snprintf(summary, sizeof summary, "%d frames (%.1f s at %.0f fps), %zu boundaries, %zu pending regions",
-                result.frames, result.frames / kCmuFps, kCmuFps, result.boundaries.size(),
+                result.frames, result.frames / options.fps, options.fps, result.boundaries.size(),
                 result.regions.pending.size());
   // The summary right-aligned on the title row, when a long title leaves room for it.
   if (text_width(options.title) * 16 / 11 * 1.1 + text_width(summary) + 24 <= axis.width)
@@ -513,7 +513,9 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
         << "\" y2=\"" << num(bottom + 4) << "\" stroke=\"" << kTextColour << "\"/>\n";
     write_text(out, x, bottom + 15, fixed(f, 0), "middle", 10);
   }
-  write_text(out, axis.left + axis.width / 2, bottom + 34, "frame (120 fps)", "middle", 11);
+  char frame_label[40];
+  std::snprintf(frame_label, sizeof frame_label, "frame (%.0f fps)", options.fps);
+  write_text(out, axis.left + axis.width / 2, bottom + 34, frame_label, "middle", 11);
   out << "</g>\n";
   out << "</svg>\n";
 }

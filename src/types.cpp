@@ -1,8 +1,18 @@
 #include "mocapseg/types.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace mocapseg {
+
+int frames_at_rate(int frames_at_120, double fps) {
+  if (!(fps > 0) || !std::isfinite(fps))
+    throw std::invalid_argument("frame rate must be positive, got " + std::to_string(fps));
+  if (frames_at_120 <= 0) return frames_at_120;
+  return std::max(1, static_cast<int>(std::lround(frames_at_120 * fps / kCmuFps)));
+}
 
 std::vector<Interval> segments_from_boundaries(const std::vector<int>& boundaries, int frames) {
   std::vector<int> cuts = boundaries;

@@ -2,31 +2,46 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace mocapseg {
 
 namespace {
 
-double mean_log_density(const Gmm& model, const FeatureMatrix& features, const Interval& rows) {
-  return model.log_likelihood(features.middleRows(rows.start, rows.length())) / rows.length();
+/// Every `step`th row of `rows`, from its first.
+Eigen::MatrixXd every_nth_row(const FeatureMatrix& features, const Interval& rows, int step) {
+  const int count = (rows.length() + step - 1) / step;
+  Eigen::MatrixXd samples(count, features.cols());
+  for (int i = 0; i < count; ++i) samples.row(i) = features.row(rows.start + i * step);
+  return samples;
+}
+
+double mean_log_density(const Gmm& model, const Eigen::MatrixXd& samples) {
+  return model.log_likelihood(samples) / static_cast<double>(samples.rows());
 }
 
 double set_divergence(const FeatureMatrix& features, const Interval& left, const Interval& right,
-                      const GmmParams& gmm) {
-  const Gmm left_model = Gmm::fit(features.middleRows(left.start, left.length()), gmm);
-  const Gmm right_model = Gmm::fit(features.middleRows(right.start, right.length()), gmm);
-  return mean_log_density(right_model, features, right) -
-         mean_log_density(left_model, features, right) +
-         mean_log_density(left_model, features, left) -
-         mean_log_density(right_model, features, left);
+                      const GmmParams& gmm, int sample_step) {
+  const Eigen::MatrixXd left_samples = every_nth_row(features, left, sample_step);
+  const Eigen::MatrixXd right_samples = every_nth_row(features, right, sample_step);
+  const Gmm left_model = Gmm::fit(left_samples, gmm);
+  const Gmm right_model = Gmm::fit(right_samples, gmm);
+  return mean_log_density(right_model, right_samples) -
+         mean_log_density(left_model, right_samples) +
+         mean_log_density(left_model, left_samples) -
+         mean_log_density(right_model, left_samples);
 }
 
 }  // namespace
 
 double segment_divergence(const TakeFeatures& features, const Interval& left,
-                          const Interval& right, const GmmParams& gmm) {
-  return set_divergence(features.angles, left, right, gmm) +
-         set_divergence(features.distances, left, right, gmm);
+                          const Interval& right, const GmmParams& gmm, int sample_step) {
+  if (sample_step < 1)
+    throw std::invalid_argument("segment_divergence: sample_step must be at least 1, got " +
+                                std::to_string(sample_step));
+  return set_divergence(features.angles, left, right, gmm, sample_step) +
+         set_divergence(features.distances, left, right, gmm, sample_step);
 }
 
 std::vector<int> merge_similar_segments(const TakeFeatures& features, std::vector<int> boundaries,
@@ -36,7 +51,8 @@ std::vector<int> merge_similar_segments(const TakeFeatures& features, std::vecto
   const auto divergence_at = [&](std::size_t k) {  // of the segments either side of boundary k
     const int start = k == 0 ? 0 : boundaries[k - 1];
     const int end = k + 1 == boundaries.size() ? frames - 1 : boundaries[k + 1] - 1;
-    return segment_divergence(features, {start, boundaries[k] - 1}, {boundaries[k], end}, gmm);
+    return segment_divergence(features, {start, boundaries[k] - 1}, {boundaries[k], end}, gmm,
+                              params.sample_step);
   };
   std::vector<double> divergence;
   for (std::size_t k = 0; k < boundaries.size(); ++k) divergence.push_back(divergence_at(k));

@@ -93,12 +93,7 @@ TEST(BvhReader, TinyTakeStructure) {
   const BvhTake take = parse_bvh(kTinyBvh, "tiny.bvh", 1.0);
   EXPECT_DOUBLE_EQ(take.frame_time, 0.01);
   EXPECT_DOUBLE_EQ(take.fps(), 100.0);
-  // Not 120 fps, the rate every segmenter parameter counts frames at: said, not refused.
-  ASSERT_EQ(take.motion.warnings.size(), 1U);
-  EXPECT_EQ(take.motion.warnings[0],
-            "tiny.bvh:32: 100 fps; every frame count (windows, segment lengths) assumes 120");
-  EXPECT_TRUE(parse_bvh(replace_line(kTinyBvh, 32, "Frame Time: 0.0083333"), "tiny.bvh")
-                  .motion.warnings.empty());
+  EXPECT_TRUE(take.motion.warnings.empty());  // 100 fps is a rate, not a fault
   ASSERT_EQ(take.motion.frames(), 2);
   ASSERT_EQ(take.joints.size(), 4U);
   EXPECT_EQ(take.joints[0].name, "Hips");

@@ -128,19 +128,70 @@ TEST(Cli, SegmentAndStreamReadABvhTake) {
   EXPECT_NE(run.output.find("give a take"), std::string::npos) << run.output;
 }
 
-TEST(Cli, ABvhTakeAtAnotherFrameRateIsSegmentedWithAWarning) {
+TEST(Cli, ABvhTakeIsSegmentedAtItsOwnFrameRate) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  std::ifstream in(testing::data_path("bvh/131_01.bvh"), std::ios::binary);
+  const std::string original = testing::data_path("bvh/131_01.bvh");
+  std::ifstream in(original, std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::size_t at = text.find("Frame Time:");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, text.find('\n', at) - at, "Frame Time: 0.0166667");
   const std::string sixty = write_temp("sixty.bvh", text);
-  for (const std::string command : {"segment --format csv", "replay --speed max --quiet"}) {
-    const CliRun run = run_cli(command + " --bvh " + sixty);
-    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.output;
-    EXPECT_NE(run.output.find(sixty + ":187: 60 fps; every frame count"), std::string::npos)
-        << command << ": " << run.output;
+  CliRun run = run_cli("segment --bvh " + sixty + " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto from_file = nlohmann::json::parse(run.output);
+  EXPECT_NEAR(from_file["fps"].get<double>(), 60.0, 1e-3);
+  // The Frame Time is the rate the parameters are scaled to, as --fps would set it.
+  run = run_cli("segment --fps 60 --bvh " + original + " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(nlohmann::json::parse(run.output)["segments"], from_file["segments"]);
+  run = run_cli("segment --bvh " + original + " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NEAR(nlohmann::json::parse(run.output)["fps"].get<double>(), 120.0, 1e-3);
+  // Replay paces and records the take at its rate.
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_cli_sixty";
+  std::filesystem::remove_all(folder);
+  run = run_cli("replay --speed max --quiet --bvh " + sixty + " --out " + folder.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream sidecar(folder / "mocapseg_cli_sixty.segments.json");
+  ASSERT_TRUE(sidecar) << run.output;
+  EXPECT_NEAR(nlohmann::json::parse(sidecar)["fps"].get<double>(), 60.0, 1e-3);
+}
+
+/// scripts/resample_amc.py: `amc` with every `step`th frame, as a capture at 1/step the rate.
+std::string every_nth_frame(const std::string& amc, int step, const std::string& name) {
+  const auto out = std::filesystem::temp_directory_path() / ("mocapseg_cli_" + name);
+  const std::string resample = "python3 " + std::string(MOCAPSEG_SOURCE_DIR) +
+                               "/scripts/resample_amc.py " + amc + " " + out.string() +
+                               " --every " + std::to_string(step) + " 2>&1";
+  EXPECT_EQ(std::system(resample.c_str()), 0) << resample;
+  return out.string();
+}
+
+TEST(Cli, ATakeAtHalfTheRateIsCutAtTheSameTimes) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  for (const std::string take : {"13_30", "86_01"}) {
+    const std::string asf = testing::data_path("cmu/" + take.substr(0, 2) + ".asf");
+    const std::string amc = testing::data_path("cmu/" + take + ".amc");
+    CliRun run = run_cli("segment --asf " + asf + " --amc " + amc + " 2>/dev/null");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const auto full_json = nlohmann::json::parse(run.output);
+    const auto full = full_json["boundaries"].get<std::vector<int>>();
+    const std::string half_rate = every_nth_frame(amc, 2, take + "_60fps.amc");
+    const std::string args = "--fps 60 --asf " + asf + " --amc " + half_rate;
+    run = run_cli("segment " + args + " 2>/dev/null");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const auto half = nlohmann::json::parse(run.output);
+    EXPECT_EQ(half["frames"].get<int>(), (full_json["frames"].get<int>() + 1) / 2) << take;
+    const auto boundaries = half["boundaries"].get<std::vector<int>>();
+    ASSERT_EQ(boundaries.size(), full.size()) << take << ": " << half["boundaries"];
+    for (std::size_t i = 0; i < full.size(); ++i)  // within 2 frames at 60 fps (33 ms)
+      EXPECT_NEAR(2 * boundaries[i], full[i], 4) << take << " boundary " << i;
+    run = run_cli("stream " + args + " 2>/dev/null | tail -n 1");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const auto end = nlohmann::json::parse(run.output);
+    EXPECT_EQ(end["segments"], half["segments"]) << take;  // the stream ends as offline
+    EXPECT_EQ(end["fps"], 60.0);
   }
 }
 

@@ -1,7 +1,11 @@
-// The unit-free boundary test: keep a boundary only where the recurrence score reaches a level.
+// Boundary verification: the unit-free score test, and the GMM divergence of two segments.
 #include "mocapseg/verify.hpp"
 
 #include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "synthetic_features.hpp"
 
 namespace mocapseg {
 namespace {
@@ -20,6 +24,38 @@ TEST(KeepWhereScoreReaches, ReachIsInclusiveAndClampedToTheTake) {
   EXPECT_EQ(keep_where_score_reaches(score, {10, 70}, 2.0, 30), std::vector<int>({10, 70}));
   EXPECT_TRUE(keep_where_score_reaches(score, {9, 71}, 2.0, 30).empty());
   EXPECT_EQ(keep_where_score_reaches(score, {99}, 0.0, 500), std::vector<int>({99}));
+}
+
+/// Frames of `f` taken every `step`th, from the first: the same motion captured at 1/step the rate.
+TakeFeatures every_nth_frame(const TakeFeatures& f, int step) {
+  TakeFeatures out;
+  const int count = (f.frames() + step - 1) / step;
+  out.angles.resize(count, kFeatureDims);
+  out.distances.resize(count, kFeatureDims);
+  for (int i = 0; i < count; ++i) {
+    out.angles.row(i) = f.angles.row(i * step);
+    out.distances.row(i) = f.distances.row(i * step);
+  }
+  return out;
+}
+
+TEST(SegmentDivergence, SamplesEveryStepthFrameSoThatARateChangeKeepsItsValue) {
+  // Behaviour A for 1600 frames, then B: a mean shift in three of the twelve dimensions.
+  const auto mean = [](int t, int d) { return (t >= 1600 && d < 3) ? 5.0 : 0.0; };
+  const TakeFeatures f = synthetic(2400, mean, [](int, int) { return 1.0; });
+  const GmmParams gmm;
+  const Interval a1{0, 799}, a2{800, 1599}, b{1600, 2399};
+  const double sampled = segment_divergence(f, a2, b, gmm, 4);
+  const TakeFeatures quarter_rate = every_nth_frame(f, 4);
+  EXPECT_NEAR(sampled, segment_divergence(quarter_rate, {200, 399}, {400, 599}, gmm, 1),
+              1e-9 * std::abs(sampled));
+  // Sampled or not, a change diverges more than two stretches of one behaviour.
+  for (const int step : {1, 4}) {
+    const double across = segment_divergence(f, a2, b, gmm, step);
+    const double within = segment_divergence(f, a1, a2, gmm, step);
+    EXPECT_GT(across, 2 * within) << "step " << step;
+  }
+  EXPECT_THROW((void)segment_divergence(f, a2, b, gmm, 0), std::invalid_argument);
 }
 
 }  // namespace

@@ -40,10 +40,11 @@ struct SegmentCommand {
   void run() const {
     const LoadedTake loaded = load_take(take);
     const SegmenterParams params = segmenter.params();
-    const Segmentation result = segment_take(loaded.features, params);
+    const Segmentation result = segment_take(loaded.features, at_frame_rate(params, loaded.fps));
     if (!svg.empty()) {
       PlotOptions plot;
       plot.title = loaded.name + ": angle and distance CCFs, regions and boundaries";
+      plot.fps = loaded.fps;
       Truth labels;
       if (!truth.empty()) {
         labels = read_truth(truth, result.frames);
@@ -56,7 +57,7 @@ struct SegmentCommand {
     if (format == "csv") {
       write_segments_csv(std::cout, loaded.name, result.segments);
     } else {
-      std::cout << segmentation_json(loaded.name, result, to_json(params)).dump() << '\n';
+      std::cout << segmentation_json(loaded.name, loaded.fps, result, to_json(params)).dump() << '\n';
     }
   }
 };
@@ -143,7 +144,8 @@ struct EvalCommand {
 
   nlohmann::json score_take(const TakeOptions& options, const std::string& truth_path) const {
     const LoadedTake loaded = load_take(options);
-    const Segmentation result = segment_take(loaded.features, segmenter.params());
+    const Segmentation result =
+        segment_take(loaded.features, at_frame_rate(segmenter.params(), loaded.fps));
     return score(loaded.name, result.segments, result.frames, truth_path);
   }
 
@@ -244,9 +246,9 @@ struct StreamCommand {
   void run() {
     const LoadedTake loaded = load_take(take);
     stream.segmenter = segmenter.params();
-    StreamingSegmenter segmenter_stream(loaded.skeleton, stream);
+    StreamingSegmenter segmenter_stream(loaded.skeleton, at_frame_rate(stream, loaded.fps));
     for (int t = 0; t < loaded.motion.frames(); ++t) {
-      const Frame frame{loaded.motion.channels.row(t).data(), t, t / kCmuFps};
+      const Frame frame{loaded.motion.channels.row(t).data(), t, t / loaded.fps};
       for (const BoundaryEvent& e : segmenter_stream.push(frame)) std::cout << event_json(e).dump() << '\n';
     }
     for (const BoundaryEvent& e : segmenter_stream.finish()) {
@@ -257,7 +259,7 @@ struct StreamCommand {
       std::cout << nlohmann::json{{"type", "end"},
                                   {"take", loaded.name},
                                   {"frames", segmenter_stream.frames()},
-                                  {"fps", kCmuFps},
+                                  {"fps", loaded.fps},
                                   {"segments", segments_json(segmenter_stream.segments())},
                                   {"params", to_json(stream)}}
                        .dump()

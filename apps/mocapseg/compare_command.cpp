@@ -44,7 +44,7 @@ constexpr std::array kNumbers = {
 /// Runtime is segment_take's alone: every method gets the same features, computed once per take.
 CompareRow score(const LoadedTake& take, const Truth& truth, const SegmenterParams& params) {
   const auto start = std::chrono::steady_clock::now();
-  const Segmentation result = segment_take(take.features, params);
+  const Segmentation result = segment_take(take.features, at_frame_rate(params, take.fps));
   const std::chrono::duration<double, std::milli> elapsed =
       std::chrono::steady_clock::now() - start;
   const Evaluation e = evaluate(result.segments, truth);
@@ -170,11 +170,13 @@ struct StabilityCommand {
       for (const std::string& name : methods) {
         SegmenterParams params = segmenter.params();
         params.method = parse_method(name);
-        const PrefixStability result = prefix_stability(loaded.features, params, stability);
+        const PrefixStability result = prefix_stability(
+            loaded.features, at_frame_rate(params, loaded.fps),
+            {frames_at_rate(stability.step, loaded.fps), frames_at_rate(stability.tolerance, loaded.fps)});
         std::vector<double> delays;
         nlohmann::json boundaries = nlohmann::json::array();
         for (const StableBoundary& b : result.boundaries) {
-          delays.push_back((b.stable_from - b.frame) / kCmuFps);
+          delays.push_back((b.stable_from - b.frame) / loaded.fps);
           boundaries.push_back({{"frame", b.frame}, {"stable_from", b.stable_from}});
         }
         const double median = delays.empty() ? 0 : percentile(delays, 0.5);

@@ -90,6 +90,7 @@ struct SourceOptions {
     options.loop = loop;
     options.from = from;
     options.to = to;
+    options.fps = take.fps;
     return options;
   }
 
@@ -156,7 +157,7 @@ struct OutputOptions {
   bool quiet = false;
   std::size_t ring = 1024;
   std::string overflow = "auto";
-  double fps = kCmuFps;  ///< written into the sidecars
+  double fps = kCmuFps;  ///< the source's capture rate, for the sessions and the sidecars
 
   void add_to(CLI::App& c) {
     c.add_option("--serve", serve, "TCP event server HOST:PORT (JSON Lines; 'since <seq>')");
@@ -247,6 +248,7 @@ class Takes {
     end();
     runtime::SessionOptions options = options_;
     options.take = name;
+    options.fps = outputs_.fps;
     auto session = std::make_unique<runtime::LiveSession>(skeleton_, options, fanout_);
     std::lock_guard lock(mutex_);
     session_ = std::move(session);
@@ -316,7 +318,7 @@ struct ReplayCommand {
     replay::ReplayDriver driver = source.open();
     SourceOptions::report_warnings(driver);
     stream.segmenter = segmenter.params();
-    outputs.fps = driver.options().fps > 0 ? driver.options().fps : kCmuFps;
+    outputs.fps = driver.options().fps;  // the driver's: --fps, a BVH's own, or 120
     sinks::EventFanout fanout;
     const auto view = add_sinks(fanout, outputs);
     {
@@ -409,7 +411,9 @@ struct LiveCommand {
     segmenter.add_to(*c);
     add_stream_options(*c, stream);
     outputs.add_to(*c);
-    c->add_option("--fps", outputs.fps, "the capture rate written into the sidecars")
+    c->add_option("--fps", outputs.fps,
+                  "the source's capture rate: the sidecars' fps, and the rate frame-count "
+                  "parameters (120-fps frames) are scaled to")
         ->capture_default_str();
     c->callback([this] { run(); });
   }
@@ -557,6 +561,7 @@ struct LatencyCommand {
       if (i == 0) SourceOptions::report_warnings(*drivers.back());  // every stream plays the same take
       runtime::SessionOptions options{stream, 1024, source.overflow_policy("auto"),
                                       source.name() + "#" + std::to_string(i)};
+      options.fps = drivers.back()->options().fps;
       sessions.push_back(
           std::make_unique<runtime::LiveSession>(drivers.back()->skeleton(), options, fanout));
     }

@@ -7,8 +7,12 @@ namespace mocapseg::cli {
 void add_take_files(CLI::App& command, TakeOptions& take) {
   auto* asf = command.add_option("--asf", take.asf, "ASF skeleton file")->check(CLI::ExistingFile);
   auto* amc = command.add_option("--amc", take.amc, "AMC motion file")->check(CLI::ExistingFile);
-  command.add_option("--bvh", take.bvh, "BVH take, instead of --asf/--amc (120 fps, CMU's joint names)")
+  command.add_option("--bvh", take.bvh, "BVH take, instead of --asf/--amc (CMU's joint names)")
       ->check(CLI::ExistingFile)->excludes(asf)->excludes(amc);
+  command.add_option("--fps", take.fps,
+                     "the take's capture rate (0 = the file's: a BVH's Frame Time, 120 for AMC); "
+                     "frame-count parameters are 120-fps frames, scaled to it")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
 }
 
 void add_take_options(CLI::App& command, TakeOptions& take) {
@@ -120,6 +124,9 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--min-divergence", p.verify.min_divergence,
                "merge neighbouring segments whose GMMs diverge less (nats/frame; 0 = off)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--divergence-step", p.verify.sample_step,
+               "the merge's GMMs fit every Nth frame of each segment")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   c.add_option("--min-novelty", p.verify.min_novelty,
                "keep a boundary only where the recurrence score reaches this nearby (0 = off)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();

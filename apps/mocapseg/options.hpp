@@ -18,6 +18,7 @@ struct TakeOptions {
   std::string amc;
   std::string bvh;
   int frames = 0;  ///< 0 = all
+  double fps = 0;  ///< the take's capture rate; 0 = its file's (a BVH's Frame Time; AMC: 120)
   [[nodiscard]] bool given() const { return !bvh.empty() || (!asf.empty() && !amc.empty()); }
   /// Throws CLI::ValidationError unless given().
   void require() const {
@@ -26,8 +27,8 @@ struct TakeOptions {
   [[nodiscard]] std::string name() const { return take_name(bvh.empty() ? amc : bvh); }
 };
 
-/// --asf, --amc and --bvh (which excludes the other two). A command that needs a take checks
-/// TakeOptions::given() (load_take does).
+/// --asf, --amc and --bvh (which excludes the other two), and --fps. A command that needs a
+/// take checks TakeOptions::given() (load_take does).
 void add_take_files(CLI::App& command, TakeOptions& take);
 /// The files and --frames: the offline commands' take.
 void add_take_options(CLI::App& command, TakeOptions& take);

@@ -20,12 +20,14 @@ LoadedTake load_take(const TakeOptions& options) {
     BvhTake bvh = read_bvh(options.bvh);
     if (options.frames > 0 && options.frames < bvh.motion.frames())
       bvh.motion.channels.conservativeResize(options.frames, Eigen::NoChange);
+    take.fps = bvh.fps();
     take.skeleton = std::move(bvh.skeleton);
     take.motion = std::move(bvh.motion);
   } else {
     take.skeleton = read_asf(options.asf);
     take.motion = read_amc(options.amc, take.skeleton, options.frames);
   }
+  if (options.fps > 0) take.fps = options.fps;
   for (const std::string& warning : take.motion.warnings)
     std::cerr << "mocapseg: warning: " << warning << '\n';
   take.features = compute_features(take.skeleton, take.motion);

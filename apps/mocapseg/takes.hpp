@@ -15,6 +15,7 @@ struct LoadedTake {
   Skeleton skeleton;
   Motion motion;
   TakeFeatures features;
+  double fps = kCmuFps;  ///< capture rate: --fps, else a BVH's Frame Time, else CMU's 120
 };
 
 /// Reads the skeleton and motion (ASF/AMC or BVH), reports the motion's warnings on stderr,

@@ -49,6 +49,12 @@ struct SegmenterParams {
 /// Every parameter by name, as recorded in the output's "params".
 [[nodiscard]] nlohmann::json to_json(const SegmenterParams& params);
 
+/// The parameters for a take captured at `fps`: each frame count (windows, lengths, sample
+/// steps, smoothing width), which names a duration in 120-fps frames, becomes that duration in
+/// the take's frames (frames_at_rate). Thresholds, counts and the rest are rate-free and kept.
+/// The segmenter's functions take the result: they count the take's own frames.
+[[nodiscard]] SegmenterParams at_frame_rate(SegmenterParams params, double fps);
+
 /// The peak picker of a scale-free detector (recurrence, divergence), for offline and
 /// streaming alike: its threshold, min_segment apart, pending regions of `recurrence.pending`
 /// (recurrence) or `divergence.window` (divergence) frames either side at most, confirmed for

@@ -68,6 +68,10 @@ struct StreamParams {
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);
 
+/// at_frame_rate of the segmenter's parameters and of the streaming frame counts (windows,
+/// cadence, S, L, context, refinement delay). `history` is a memory budget, kept in frames.
+[[nodiscard]] StreamParams at_frame_rate(StreamParams params, double fps);
+
 /// A boundary's events: provisional, then refined (again when a revision moves it) or
 /// retracted (also after refined), never anything after retracted; `end` closes the stream.
 enum class EventType { provisional, refined, retracted, end };

@@ -30,6 +30,7 @@ struct PlotOptions {
   int width = 1600;               ///< pixels; clamped to at least 400
   const Truth* truth = nullptr;   ///< when given, a strip of labelled truth segments
   std::vector<PlotCurve> extra;   ///< one panel each, below the distance CCF
+  double fps = kCmuFps;           ///< the take's rate: the seconds axis and the summary
 };
 
 /// Writes a self-contained SVG 1.1 document (no XML declaration: the text starts with "<svg").

@@ -15,9 +15,15 @@ namespace mocapseg {
 struct VerifyParams {
   /// Symmetric divergence (nats per frame, summed over both feature sets) below which two
   /// neighbouring segments merge; 0 disables the step. A divergence is invariant to the units and
-  /// scale of the features, so one value means the same on every take. docs/open-points.md shows
-  /// its distribution on the labelled takes: true changes 3300-830000, false cuts 500-3500.
-  double min_divergence = 2000;
+  /// scale of the features, so one value means the same on every take. On the labelled takes any
+  /// value from 1000 to 2000 keeps and drops the same boundaries; 1500, their middle, is also
+  /// the one that loses no true change of 86_01 under other windows (docs/open-points.md).
+  double min_divergence = 1500;
+  /// The GMMs fit and score every this many frames of each segment (30 Hz at 120 fps, the
+  /// recurrence detector's pose rate). Neighbouring frames hold nearly the same pose; fitting on
+  /// one rate of samples in time makes the divergence the same at any capture rate (with every
+  /// frame, 86_01's true changes fall under 2000 at 60 fps: README), on a quarter of the frames.
+  int sample_step = 4;
   /// Keep a boundary only where the recurrence score (recurrence.hpp) reaches this within the
   /// recurrence detector's pending reach: the motion after the boundary must bring poses the
   /// motion before it did not hold. A unit-free test of each boundary on its own, before the GMM
@@ -34,9 +40,10 @@ struct VerifyParams {
 
 /// Estimated symmetric KL divergence between segments `left` and `right`, nats per frame:
 /// mean_R[log p_R - log p_L] + mean_L[log p_L - log p_R], with GMMs fitted on each segment, summed
-/// over the angle and distance features.
+/// over the angle and distance features; every `sample_step`th frame of each segment is used.
 [[nodiscard]] double segment_divergence(const TakeFeatures& features, const Interval& left,
-                                        const Interval& right, const GmmParams& gmm);
+                                        const Interval& right, const GmmParams& gmm,
+                                        int sample_step);
 
 /// Removes, weakest first, every boundary whose neighbouring segments diverge less than
 /// min_divergence (re-measuring the merged segment's new neighbours each time).

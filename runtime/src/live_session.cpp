@@ -27,7 +27,7 @@ LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
                          sinks::EventFanout& fanout)
     : options_(with_async_refinement(std::move(options))),
       channels_(skeleton.channels),
-      segmenter_(skeleton, options_.stream),
+      segmenter_(skeleton, at_frame_rate(options_.stream, options_.fps)),
       fanout_(fanout),
       ring_(options_.ring_capacity, options_.overflow) {
   if (skeleton.channels > FrameSlot::kMaxChannels)

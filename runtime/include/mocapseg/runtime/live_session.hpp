@@ -35,6 +35,8 @@ struct SessionOptions {
   /// every `observe_every` frames and after the last one.
   std::shared_ptr<sinks::FrameObserver> observer = nullptr;
   int observe_every = 2;  ///< 60 samples a second at 120 fps: a smooth curve, a small cost
+  /// The source's capture rate: `stream`'s frame counts (120-fps frames) are scaled to it.
+  double fps = kCmuFps;
 };
 
 struct SessionStats {

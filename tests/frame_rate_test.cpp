@@ -1,0 +1,74 @@
+// Frame-count parameters name durations in 120-fps frames; at_frame_rate turns them into the
+// source's frames and leaves every rate-free parameter alone.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <stdexcept>
+
+#include "mocapseg/streaming.hpp"
+
+namespace mocapseg {
+namespace {
+
+TEST(FramesAtRate, RoundsToTheNearestFrameAndKeepsAPositiveCountPositive) {
+  EXPECT_EQ(frames_at_rate(300, 120), 300);
+  EXPECT_EQ(frames_at_rate(300, 60), 150);
+  EXPECT_EQ(frames_at_rate(300, 240), 600);
+  EXPECT_EQ(frames_at_rate(300, 100), 250);
+  EXPECT_EQ(frames_at_rate(4, 100), 3);  // 3.33
+  EXPECT_EQ(frames_at_rate(1, 30), 1);   // 0.25 would be no frame at all
+  EXPECT_EQ(frames_at_rate(0, 60), 0);   // "none" stays none
+  for (const double bad : {0.0, -60.0, std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::infinity()})
+    EXPECT_THROW((void)frames_at_rate(300, bad), std::invalid_argument) << bad;
+}
+
+TEST(AtFrameRate, At120TheParametersAreUnchanged) {
+  const StreamParams defaults;
+  EXPECT_EQ(to_json(at_frame_rate(defaults, 120)), to_json(defaults));
+}
+
+TEST(AtFrameRate, ScalesEveryFrameCountAndNothingElse) {
+  const StreamParams defaults;
+  const StreamParams half = at_frame_rate(defaults, 60);
+  const SegmenterParams& s = half.segmenter;
+  const SegmenterParams& d = defaults.segmenter;
+  EXPECT_EQ(s.recurrence.before, d.recurrence.before / 2);
+  EXPECT_EQ(s.recurrence.after, d.recurrence.after / 2);
+  EXPECT_EQ(s.recurrence.step, d.recurrence.step / 2);
+  EXPECT_EQ(s.recurrence.exclusion, d.recurrence.exclusion / 2);
+  EXPECT_EQ(s.recurrence.pending, d.recurrence.pending / 2);
+  EXPECT_EQ(s.recurrence.confirmation, d.recurrence.confirmation / 2);
+  EXPECT_EQ(s.divergence.window, d.divergence.window / 2);
+  EXPECT_EQ(s.coarse.min_segment, d.coarse.min_segment / 2);
+  EXPECT_EQ(s.regions.pair_gap, d.regions.pair_gap / 2);
+  EXPECT_EQ(s.refine.context, d.refine.context / 2);
+  EXPECT_EQ(s.verify.sample_step, d.verify.sample_step / 2);
+  EXPECT_DOUBLE_EQ(s.ccf.sigma, d.ccf.sigma / 2);
+  EXPECT_EQ(s.pca.initial_frames, d.pca.initial_frames / 2);
+  EXPECT_EQ(s.pca.lag, d.pca.lag / 2);
+  EXPECT_EQ(s.pca.first_test, d.pca.first_test / 2);
+  EXPECT_EQ(s.ppca.initial_frames, d.ppca.initial_frames / 2);
+  EXPECT_EQ(s.ppca.window, d.ppca.window / 2);
+  EXPECT_EQ(s.ppca.step, d.ppca.step / 2);
+  EXPECT_EQ(half.ppca_window, defaults.ppca_window / 2);
+  EXPECT_EQ(half.normalise_window, defaults.normalise_window / 2);
+  EXPECT_EQ(half.resolve_every, defaults.resolve_every / 2);
+  EXPECT_EQ(half.stable_frames, defaults.stable_frames / 2);
+  EXPECT_EQ(half.min_side, defaults.min_side / 2);
+  EXPECT_EQ(half.context, defaults.context / 2);
+  EXPECT_EQ(half.refine_delay, defaults.refine_delay / 2);
+  // Rate-free: thresholds, counts, capacities.
+  EXPECT_EQ(half.history, defaults.history);
+  EXPECT_EQ(half.gmm_iterations, defaults.gmm_iterations);
+  EXPECT_DOUBLE_EQ(s.recurrence.threshold, d.recurrence.threshold);
+  EXPECT_DOUBLE_EQ(s.verify.min_divergence, d.verify.min_divergence);
+  EXPECT_DOUBLE_EQ(s.verify.min_novelty, d.verify.min_novelty);
+  EXPECT_DOUBLE_EQ(s.coarse.tval, d.coarse.tval);
+  EXPECT_EQ(s.ccf.ppca.q, d.ccf.ppca.q);
+  EXPECT_EQ(s.refine.gmm.components, d.refine.gmm.components);
+  EXPECT_THROW((void)at_frame_rate(defaults, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mocapseg
