@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -376,6 +377,19 @@ BoundaryScore score_boundaries(const std::vector<int>& detected, const std::vect
   const double sum = score.precision + score.recall;
   score.f1 = sum > 0 ? 2 * score.precision * score.recall / sum : 0.0;
   return score;
+}
+
+int frame_at_120_fps(int frame, double fps) {
+  check_frame_rate(fps);
+  return static_cast<int>(std::lround(frame * kCmuFps / fps));
+}
+
+std::vector<Interval> segments_at_120_fps(const std::vector<Interval>& segments, int frames,
+                                         double fps) {
+  if (fps == kCmuFps) return segments;
+  std::vector<int> boundaries = boundaries_from_segments(segments);
+  for (int& b : boundaries) b = frame_at_120_fps(b, fps);
+  return segments_from_boundaries(boundaries, frame_at_120_fps(frames, fps));
 }
 
 Evaluation evaluate(const std::vector<Interval>& detected, const Truth& truth) {

@@ -7,9 +7,13 @@
 
 namespace mocapseg {
 
-int frames_at_rate(int frames_at_120, double fps) {
+void check_frame_rate(double fps) {
   if (!(fps > 0) || !std::isfinite(fps))
     throw std::invalid_argument("frame rate must be positive, got " + std::to_string(fps));
+}
+
+int frames_at_rate(int frames_at_120, double fps) {
+  check_frame_rate(fps);
   if (frames_at_120 <= 0) return frames_at_120;
   return std::max(1, static_cast<int>(std::lround(frames_at_120 * fps / kCmuFps)));
 }

@@ -192,6 +192,26 @@ TEST(Cli, ATakeAtHalfTheRateIsCutAtTheSameTimes) {
     const auto end = nlohmann::json::parse(run.output);
     EXPECT_EQ(end["segments"], half["segments"]) << take;  // the stream ends as offline
     EXPECT_EQ(end["fps"], 60.0);
+    // eval scores it in the truth's 120-fps frames, and its delays in the take's seconds.
+    const std::string truth = testing::data_path("truth/" + take + ".txt");
+    const auto scores = [&](const std::string& producer) {
+      const CliRun scored = run_cli(producer + " 2>/dev/null | " + std::string(MOCAPSEG_CLI) +
+                                    " eval --format json --truth " + truth);
+      EXPECT_EQ(scored.exit_code, 0) << scored.output;
+      return nlohmann::json::parse(scored.output)["takes"][0];
+    };
+    const std::string full_args = "--asf " + asf + " --amc " + amc;
+    const auto at_120 = scores("stream " + full_args), at_60 = scores("stream " + args);
+    EXPECT_EQ(at_60["at_60"], at_120["at_60"]) << take;
+    EXPECT_EQ(at_60["at_120"], at_120["at_120"]) << take;
+    EXPECT_NEAR(at_60["max_error_rate"].get<double>(), at_120["max_error_rate"].get<double>(),
+                0.02) << take;
+    for (const char* type : {"provisional", "refined"}) {
+      EXPECT_EQ(at_60["delay"][type]["count"], at_120["delay"][type]["count"]) << take << type;
+      EXPECT_NEAR(at_60["delay"][type]["median_s"].get<double>(),
+                  at_120["delay"][type]["median_s"].get<double>(), 0.05) << take << " " << type;
+    }
+    EXPECT_EQ(scores("segment " + args)["at_60"], scores("segment " + full_args)["at_60"]) << take;
   }
 }
 

@@ -127,9 +127,11 @@ struct EvalCommand {
     c->callback([this] { run(); });
   }
 
-  nlohmann::json score(const std::string& name, const std::vector<Interval>& segments,
-                       int frames, const std::string& truth_path) const {
-    const Truth labels = read_truth(truth_path, frames);
+  /// Scores a segmentation of a take at `fps` in the 120-fps frames of the truth formats.
+  nlohmann::json score(const std::string& name, const std::vector<Interval>& take_segments,
+                       int frames, double fps, const std::string& truth_path) const {
+    const std::vector<Interval> segments = segments_at_120_fps(take_segments, frames, fps);
+    const Truth labels = read_truth(truth_path, frame_at_120_fps(frames, fps));
     nlohmann::json row = evaluation_json(name, evaluate(segments, labels),
                                          static_cast<int>(segments.size()));
     if (tolerance > 0) {
@@ -146,7 +148,7 @@ struct EvalCommand {
     const LoadedTake loaded = load_take(options);
     const Segmentation result =
         segment_take(loaded.features, at_frame_rate(segmenter.params(), loaded.fps));
-    return score(loaded.name, result.segments, result.frames, truth_path);
+    return score(loaded.name, result.segments, result.frames, loaded.fps, truth_path);
   }
 
   /// stdin holds either one segmentation object (`segment`) or JSON Lines events (`stream`):
@@ -166,21 +168,23 @@ struct EvalCommand {
     if (lines.size() == 1 && !lines[0].contains("type")) {
       const nlohmann::json& input = lines[0];
       return score(input.value("take", "stdin"), segments_from_json(input),
-                   input.at("frames").get<int>(), truth);
+                   input.at("frames").get<int>(), input.value("fps", kCmuFps), truth);
     }
     const auto end = std::find_if(lines.begin(), lines.end(), [](const nlohmann::json& j) {
       return j.value("type", "") == "end";
     });
     if (end == lines.end()) throw std::runtime_error("stdin: no segmentation object and no 'end' event");
+    const double fps = end->value("fps", kCmuFps);
     nlohmann::json row = score(end->value("take", "stdin"), segments_from_json(*end),
-                               end->at("frames").get<int>(), truth);
-    row["delay"] = {{"provisional", delay_summary(lines, "provisional")},
-                    {"refined", delay_summary(lines, "refined")}};
+                               end->at("frames").get<int>(), fps, truth);
+    row["delay"] = {{"provisional", delay_summary(lines, "provisional", fps)},
+                    {"refined", delay_summary(lines, "refined", fps)}};
     return row;
   }
 
+  /// Delays in the take's frames, and in seconds at its `fps`.
   static nlohmann::json delay_summary(const std::vector<nlohmann::json>& events,
-                                      const std::string& type) {
+                                      const std::string& type, double fps) {
     // A boundary's delay is to its first event of the type: a revision (a later refined event
     // of the same id) is counted apart.
     std::vector<int> delays;
@@ -199,8 +203,8 @@ struct EvalCommand {
     const int max = *std::max_element(delays.begin(), delays.end());
     return {{"count", delays.size()},     {"revisions", revisions},
             {"median_frames", median}, {"p90_frames", p90},
-            {"max_frames", max},          {"median_s", median / kCmuFps},
-            {"p90_s", p90 / kCmuFps},     {"max_s", max / kCmuFps}};
+            {"max_frames", max},          {"median_s", median / fps},
+            {"p90_s", p90 / fps},         {"max_s", max / fps}};
   }
 
   void run() const {

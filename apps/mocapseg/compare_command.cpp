@@ -47,7 +47,8 @@ CompareRow score(const LoadedTake& take, const Truth& truth, const SegmenterPara
   const Segmentation result = segment_take(take.features, at_frame_rate(params, take.fps));
   const std::chrono::duration<double, std::milli> elapsed =
       std::chrono::steady_clock::now() - start;
-  const Evaluation e = evaluate(result.segments, truth);
+  const Evaluation e =
+      evaluate(segments_at_120_fps(result.segments, result.frames, take.fps), truth);
   return {take.name,
           to_string(params.method),
           static_cast<double>(result.segments.size()),
@@ -121,7 +122,8 @@ struct CompareCommand {
     print_header();
     for (const SuiteEntry& entry : selected_takes(take, truth, suite, true, "compare")) {
       const LoadedTake loaded = load_take(entry.take);
-      const Truth labels = read_truth(entry.truth, loaded.features.frames());
+      const Truth labels =
+          read_truth(entry.truth, frame_at_120_fps(loaded.features.frames(), loaded.fps));
       for (const SegmenterParams& p : params) {
         rows.push_back(score(loaded, labels, p));
         print_row(rows.back());

@@ -72,4 +72,13 @@ struct Evaluation {
 /// or when `detected` or truth.segments are not non-empty intervals covering [0, frames) in order.
 [[nodiscard]] Evaluation evaluate(const std::vector<Interval>& detected, const Truth& truth);
 
+/// Frame `frame` of a take captured at `fps`, in the 120-fps frames both truth formats count: the
+/// same time, rounded to the nearest frame. Throws as check_frame_rate.
+[[nodiscard]] int frame_at_120_fps(int frame, double fps);
+
+/// A segmentation of `frames` frames captured at `fps` in 120-fps frames (frame_at_120_fps of
+/// each boundary and of `frames`); unchanged at 120 fps.
+[[nodiscard]] std::vector<Interval> segments_at_120_fps(const std::vector<Interval>& segments,
+                                                        int frames, double fps);
+
 }  // namespace mocapseg

@@ -9,10 +9,13 @@ namespace mocapseg {
 /// Frames per second of every CMU take (12 Vicon MX-40 cameras at 120 Hz).
 inline constexpr double kCmuFps = 120.0;
 
+/// Throws std::invalid_argument unless `fps` is a frame rate: positive and finite.
+void check_frame_rate(double fps);
+
 /// Every frame-count parameter is documented, defaulted and set in frames at kCmuFps, so that
 /// it names one duration at any capture rate. `frames_at_120` at a source of `fps` frames per
 /// second: rounded to the nearest frame, and at least 1 when it was positive (0 stays 0).
-/// Throws std::invalid_argument unless fps is positive and finite.
+/// Throws as check_frame_rate.
 [[nodiscard]] int frames_at_rate(int frames_at_120, double fps);
 
 /// A closed interval of 0-based frame indices, [start, end] inclusive.
