@@ -79,9 +79,11 @@ std::array<float, 3> float3(const Eigen::Vector3d& v) {
 /// Paces sends at absolute deadlines, so a late wake-up does not slow the whole stream.
 class Pacer {
  public:
-  void next() { std::this_thread::sleep_until(start_ + kPeriod * ++count_); }
+  explicit Pacer(std::chrono::microseconds period = kPeriod) : period_(period) {}
+  void next() { std::this_thread::sleep_until(start_ + period_ * ++count_); }
 
  private:
+  std::chrono::microseconds period_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   int count_ = 0;
 };
@@ -136,6 +138,36 @@ TEST(LiveNetwork, MvnStreamEndsWithReplaysSegmentation) {
   EXPECT_EQ(streamed["segments"], replay_segments()["segments"]);
   EXPECT_NE(live.err().find(" 0 lost, 0 late, 50 duplicate, 0 rejected"), std::string::npos)
       << live.err();
+}
+
+// A 60 Hz source segmented as if at 120 would have every window last twice its documented
+// duration: the operator is told, with the rate to give.
+TEST(LiveNetwork, ASourceAtAnotherRateThanFpsIsNamed) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(asf_path());
+  const auto poses = take_poses(skeleton);
+  for (const char* fps : {"120", "60"}) {
+    Cli live({"live", "--mvn", "127.0.0.1:0", "--mapping", "skeleton", "--asf", asf_path(),
+              "--fps", fps, "--idle", "1", "--duration", "30"},
+             std::string("net_rate_") + fps);
+    const std::string port = live.wait_for_stderr(std::regex("MVN on 127.0.0.1:(\\d+)"), 30s);
+    ASSERT_FALSE(port.empty()) << live.err();
+    asio::io_context io;
+    udp::socket socket(io, udp::v4());
+    const udp::endpoint to(asio::ip::make_address("127.0.0.1"),
+                           static_cast<std::uint16_t>(std::stoi(port)));
+    Pacer pacer(std::chrono::microseconds(1'000'000 / 60));
+    for (std::size_t f = 0; f < 3 * 120; f += 2) {  // 3 s of 13_30 at 60 Hz
+      for (const auto& d : mvn_sample(poses[f], static_cast<std::uint32_t>(f / 2)))
+        socket.send_to(asio::buffer(d), to);
+      pacer.next();
+    }
+    ASSERT_TRUE(live.wait(30s)) << live.err();
+    const bool named = live.err().find("the source streams about 60 frames/s, --fps is 120") !=
+                       std::string::npos;
+    EXPECT_EQ(named, std::string(fps) == "120") << live.err();
+    EXPECT_EQ(last_line(live.out())["frames"], 180);
+  }
 }
 
 TEST(LiveNetwork, MvnReceiverCountsLossAndGarbageAndGoesOn) {

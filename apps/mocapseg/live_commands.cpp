@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -366,6 +367,41 @@ class EndRules {
 };
 
 /// `mocapseg live`: frames from a capture system instead of a file.
+/// Says once, on stderr, when a live source's frames come at another rate than --fps: every
+/// window is scaled to --fps, so it would last other durations than the documented ones.
+class SourceRateCheck {
+ public:
+  explicit SourceRateCheck(double fps) : fps_(fps) {}
+
+  /// The source's thread, per frame: its number and handover time (steady seconds). Measures
+  /// frame numbers per second over the first 2 s.
+  void on_frame(const Frame& frame) noexcept {
+    if (done_) return;
+    if (first_number_ < 0) {
+      first_number_ = frame.number;
+      first_seconds_ = frame.timestamp;
+      return;
+    }
+    const double seconds = frame.timestamp - first_seconds_;
+    if (seconds < kMeasureSeconds) return;
+    done_ = true;
+    const double measured = (frame.number - first_number_) / seconds;
+    if (std::abs(measured / fps_ - 1) > kTolerance)
+      std::fprintf(stderr,
+                   "mocapseg: live: the source streams about %.0f frames/s, --fps is %g: every "
+                   "window lasts %.2f times its documented duration; give --fps %.0f\n",
+                   measured, fps_, fps_ / measured, measured);
+  }
+
+ private:
+  static constexpr double kMeasureSeconds = 2.0;
+  static constexpr double kTolerance = 0.1;  // 120 against 100 or 144 Hz; not network jitter
+  double fps_;
+  bool done_ = false;
+  int first_number_ = -1;
+  double first_seconds_ = 0;
+};
+
 struct LiveCommand {
   std::string usb, serial, mvn, natnet, asf, trigger;
   drivers::UsbSourceOptions usb_options;
@@ -508,7 +544,9 @@ struct LiveCommand {
         std::cerr << "mocapseg: take triggers on " << at.host << ':' << listener->port() << '\n';
       }
       EndRules end_rules(frames, idle);
+      SourceRateCheck rate_check(outputs.fps);
       source->start([&](const Frame& frame) {
+        rate_check.on_frame(frame);
         if (end_rules.admit(*source)) takes.on_frame(frame);
       });
       wait_for(*source, "live", duration, [&end_rules] { return end_rules.idle(); });
