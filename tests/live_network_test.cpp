@@ -105,19 +105,40 @@ std::vector<std::vector<std::uint8_t>> mvn_sample(const std::vector<drivers::Seg
   return drivers::mvn::encode_sample(header, items, 16);  // two datagrams per sample
 }
 
+/// `mocapseg live --mvn` on a free loopback port, the skeleton mapping, `more` arguments; and a
+/// socket to send it datagrams. `port` is empty when the receiver never said where it listens.
+struct MvnLive {
+  MvnLive(const std::vector<std::string>& more, const std::string& name)
+      : live(arguments(more), name),
+        port(live.wait_for_stderr(std::regex("MVN on 127.0.0.1:(\\d+)"), 30s)) {
+    if (!port.empty())
+      to = udp::endpoint(asio::ip::make_address("127.0.0.1"),
+                         static_cast<std::uint16_t>(std::stoi(port)));
+  }
+  void send(const std::vector<std::vector<std::uint8_t>>& datagrams) {
+    for (const auto& d : datagrams) socket.send_to(asio::buffer(d), to);
+  }
+  static std::vector<std::string> arguments(const std::vector<std::string>& more) {
+    std::vector<std::string> all{"live", "--mvn", "127.0.0.1:0", "--mapping", "skeleton",
+                                 "--asf", asf_path()};
+    all.insert(all.end(), more.begin(), more.end());
+    return all;
+  }
+
+  Cli live;
+  std::string port;
+  asio::io_context io;
+  udp::socket socket{io, udp::v4()};
+  udp::endpoint to;
+};
+
 TEST(LiveNetwork, MvnStreamEndsWithReplaysSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton skeleton = read_asf(asf_path());
   const auto poses = take_poses(skeleton);
-  Cli live({"live", "--mvn", "127.0.0.1:0", "--mapping", "skeleton", "--asf", asf_path(), "--idle",
-            "1.5", "--duration", "60"},
-           "net_mvn");
-  const std::string port = live.wait_for_stderr(std::regex("MVN on 127.0.0.1:(\\d+)"), 30s);
-  ASSERT_FALSE(port.empty()) << live.err();
-  asio::io_context io;
-  udp::socket socket(io, udp::v4());
-  const udp::endpoint to(asio::ip::make_address("127.0.0.1"),
-                         static_cast<std::uint16_t>(std::stoi(port)));
+  MvnLive mvn({"--idle", "1.5", "--duration", "60"}, "net_mvn");
+  Cli& live = mvn.live;
+  ASSERT_FALSE(mvn.port.empty()) << live.err();
   Pacer pacer;
   for (std::size_t f = 0; f < poses.size(); ++f) {
     auto datagrams = mvn_sample(poses[f], static_cast<std::uint32_t>(f) + 100);
@@ -126,7 +147,7 @@ TEST(LiveNetwork, MvnStreamEndsWithReplaysSegmentation) {
       std::reverse(datagrams.begin(), datagrams.end());
       datagrams.push_back(datagrams.front());
     }
-    for (const auto& d : datagrams) socket.send_to(asio::buffer(d), to);
+    mvn.send(datagrams);
     pacer.next();
   }
   ASSERT_TRUE(live.wait(60s)) << live.err();
@@ -147,19 +168,12 @@ TEST(LiveNetwork, ASourceAtAnotherRateThanFpsIsNamed) {
   const Skeleton skeleton = read_asf(asf_path());
   const auto poses = take_poses(skeleton);
   for (const char* fps : {"120", "60"}) {
-    Cli live({"live", "--mvn", "127.0.0.1:0", "--mapping", "skeleton", "--asf", asf_path(),
-              "--fps", fps, "--idle", "1", "--duration", "30"},
-             std::string("net_rate_") + fps);
-    const std::string port = live.wait_for_stderr(std::regex("MVN on 127.0.0.1:(\\d+)"), 30s);
-    ASSERT_FALSE(port.empty()) << live.err();
-    asio::io_context io;
-    udp::socket socket(io, udp::v4());
-    const udp::endpoint to(asio::ip::make_address("127.0.0.1"),
-                           static_cast<std::uint16_t>(std::stoi(port)));
+    MvnLive mvn({"--fps", fps, "--idle", "1", "--duration", "30"}, std::string("net_rate_") + fps);
+    Cli& live = mvn.live;
+    ASSERT_FALSE(mvn.port.empty()) << live.err();
     Pacer pacer(std::chrono::microseconds(1'000'000 / 60));
     for (std::size_t f = 0; f < 3 * 120; f += 2) {  // 3 s of 13_30 at 60 Hz
-      for (const auto& d : mvn_sample(poses[f], static_cast<std::uint32_t>(f / 2)))
-        socket.send_to(asio::buffer(d), to);
+      mvn.send(mvn_sample(poses[f], static_cast<std::uint32_t>(f / 2)));
       pacer.next();
     }
     ASSERT_TRUE(live.wait(30s)) << live.err();
