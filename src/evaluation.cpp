@@ -384,6 +384,26 @@ int frame_at_120_fps(int frame, double fps) {
   return static_cast<int>(std::lround(frame * kCmuFps / fps));
 }
 
+Truth truth_at_rate(const Truth& truth, int frames, double fps) {
+  check_frame_rate(fps);
+  const auto at_rate = [fps](int frame) {
+    return static_cast<int>(std::lround(frame * fps / kCmuFps));
+  };
+  Truth scaled;
+  scaled.frames = frames;
+  for (std::size_t i = 0; i < truth.segments.size(); ++i) {
+    const bool last = i + 1 == truth.segments.size();
+    const Interval segment{at_rate(truth.segments[i].start),
+                           last ? frames - 1 : at_rate(truth.segments[i + 1].start) - 1};
+    if (segment.empty()) continue;
+    scaled.segments.push_back(segment);
+    if (i < truth.labels.size()) scaled.labels.push_back(truth.labels[i]);
+  }
+  for (const Interval& t : truth.transitions)
+    scaled.transitions.push_back({at_rate(t.start), at_rate(t.end)});
+  return scaled;
+}
+
 std::vector<Interval> segments_at_120_fps(const std::vector<Interval>& segments, int frames,
                                          double fps) {
   if (fps == kCmuFps) return segments;

@@ -452,5 +452,19 @@ TEST(SegmentsAt120Fps, KeepEachBoundarysTimeInTheTruthsFrames) {
   EXPECT_THROW((void)segments_at_120_fps(at_60, 250, 0), std::invalid_argument);
 }
 
+TEST(TruthAtRate, PutsEachSegmentAtItsTimeInTheTakesFrames) {
+  Truth truth;
+  truth.segments = {{0, 199}, {200, 200}, {201, 499}};  // 120-fps frames
+  truth.labels = {"walk", "blink", "jump"};
+  truth.transitions = {{180, 220}};
+  truth.frames = 500;
+  const Truth at_30 = truth_at_rate(truth, 125, 30);
+  EXPECT_EQ(at_30.segments, (std::vector<Interval>{{0, 49}, {50, 124}}));  // 1 frame: < 1 at 30
+  EXPECT_EQ(at_30.labels, (std::vector<std::string>{"walk", "jump"}));
+  EXPECT_EQ(at_30.transitions, (std::vector<Interval>{{45, 55}}));
+  EXPECT_EQ(at_30.frames, 125);
+  EXPECT_EQ(truth_at_rate(truth, 500, 120).segments, truth.segments);
+}
+
 }  // namespace
 }  // namespace mocapseg

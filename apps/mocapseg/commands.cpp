@@ -47,7 +47,8 @@ struct SegmentCommand {
       plot.fps = loaded.fps;
       Truth labels;
       if (!truth.empty()) {
-        labels = read_truth(truth, result.frames);
+        labels = truth_at_rate(read_truth(truth, frame_at_120_fps(result.frames, loaded.fps)),
+                               result.frames, loaded.fps);
         plot.truth = &labels;
       }
       if (result.score.size() > 0)  // the detector's own evidence, beside the CCFs

@@ -76,6 +76,11 @@ struct Evaluation {
 /// same time, rounded to the nearest frame. Throws as check_frame_rate.
 [[nodiscard]] int frame_at_120_fps(int frame, double fps);
 
+/// `truth` (120-fps frames) on a take of `frames` frames captured at `fps`: each segment and
+/// transition window at the same times, in the take's frames, the last segment ending at
+/// frames - 1; a segment shorter than a frame there is dropped with its label.
+[[nodiscard]] Truth truth_at_rate(const Truth& truth, int frames, double fps);
+
 /// A segmentation of `frames` frames captured at `fps` in 120-fps frames (frame_at_120_fps of
 /// each boundary and of `frames`); unchanged at 120 fps.
 [[nodiscard]] std::vector<Interval> segments_at_120_fps(const std::vector<Interval>& segments,
