@@ -385,10 +385,8 @@ int frame_at_120_fps(int frame, double fps) {
 }
 
 Truth truth_at_rate(const Truth& truth, int frames, double fps) {
-  check_frame_rate(fps);
-  const auto at_rate = [fps](int frame) {
-    return static_cast<int>(std::lround(frame * fps / kCmuFps));
-  };
+  const auto at_rate = [fps](int frame) { return frames_at_rate(frame, fps); };
+  check_frame_rate(fps);  // also with no segment to scale
   Truth scaled;
   scaled.frames = frames;
   for (std::size_t i = 0; i < truth.segments.size(); ++i) {

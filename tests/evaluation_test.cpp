@@ -446,7 +446,8 @@ TEST(Evaluate, RejectsDetectionsThatDoNotCoverTheTake) {
 
 TEST(SegmentsAt120Fps, KeepEachBoundarysTimeInTheTruthsFrames) {
   const std::vector<Interval> at_60{{0, 99}, {100, 199}, {200, 249}};
-  EXPECT_EQ(segments_at_120_fps(at_60, 250, 60), (std::vector<Interval>{{0, 199}, {200, 399}, {400, 499}}));
+  EXPECT_EQ(segments_at_120_fps(at_60, 250, 60),
+            (std::vector<Interval>{{0, 199}, {200, 399}, {400, 499}}));
   EXPECT_EQ(segments_at_120_fps(at_60, 250, 120), at_60);
   EXPECT_EQ(frame_at_120_fps(41, 100), 49);  // 0.41 s: 49.2 frames at 120 fps
   EXPECT_THROW((void)segments_at_120_fps(at_60, 250, 0), std::invalid_argument);

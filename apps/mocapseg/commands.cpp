@@ -58,7 +58,8 @@ struct SegmentCommand {
     if (format == "csv") {
       write_segments_csv(std::cout, loaded.name, result.segments);
     } else {
-      std::cout << segmentation_json(loaded.name, loaded.fps, result, to_json(params)).dump() << '\n';
+      std::cout << segmentation_json(loaded.name, loaded.fps, result, to_json(params)).dump()
+                << '\n';
     }
   }
 };

@@ -172,9 +172,10 @@ struct StabilityCommand {
       for (const std::string& name : methods) {
         SegmenterParams params = segmenter.params();
         params.method = parse_method(name);
-        const PrefixStability result = prefix_stability(
-            loaded.features, at_frame_rate(params, loaded.fps),
-            {frames_at_rate(stability.step, loaded.fps), frames_at_rate(stability.tolerance, loaded.fps)});
+        const PrefixStabilityParams at_rate{frames_at_rate(stability.step, loaded.fps),
+                                            frames_at_rate(stability.tolerance, loaded.fps)};
+        const PrefixStability result =
+            prefix_stability(loaded.features, at_frame_rate(params, loaded.fps), at_rate);
         std::vector<double> delays;
         nlohmann::json boundaries = nlohmann::json::array();
         for (const StableBoundary& b : result.boundaries) {

@@ -11,7 +11,8 @@ namespace mocapseg {
 
 /// {"take", "frames", "fps", "segments": [{"start", "end"}], "boundaries", "confidence",
 ///  "pending", "params"} with 0-based inclusive frames.
-[[nodiscard]] nlohmann::json segmentation_json(const std::string& take, double fps, const Segmentation& result,
+[[nodiscard]] nlohmann::json segmentation_json(const std::string& take, double fps,
+                                               const Segmentation& result,
                                                const nlohmann::json& params);
 
 /// [{"start": s, "end": e}, ...]: the segments array every output (segment, stream, replay) uses.
