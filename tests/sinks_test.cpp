@@ -246,6 +246,21 @@ TEST(EventSinks, JsonLinesSinkWritesOneLinePerEvent) {
 // ---------------------------------------------------------------------------------------------
 // Event log
 
+TEST(EventSinks, EventLogCreatesItsMissingFolders) {
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_log_folders";
+  std::filesystem::remove_all(folder);
+  const auto path = folder / "takes" / "a.events.jsonl";
+  {
+    EventLogSink log(path.string());
+    log.deliver(std::make_shared<const OutgoingEvent>(
+        OutgoingEvent{1, event_line(make_event(1), "t", 1.0, 1)}));
+  }
+  EXPECT_EQ(EventLogSink::read_file(path.string(), 0).size(), 1u);
+  // A folder that cannot be made is still an error naming it, not a crash.
+  std::ofstream(folder / "file") << "x";
+  EXPECT_THROW(EventLogSink((folder / "file" / "b.jsonl").string()), std::exception);
+}
+
 TEST(EventSinks, EventLogSkipsATornLastLineAndRepairsItOnReopen) {
   const auto path = temp_log("torn");
   constexpr int kEvents = 20;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <filesystem>
 #include <string_view>
 #include <system_error>
 
@@ -71,6 +72,8 @@ std::size_t for_each_line(const std::string& data, F&& f) {
 
 EventLogSink::EventLogSink(std::string path, EventLogOptions options)
     : path_(std::move(path)), options_(options) {
+  if (const auto folder = std::filesystem::path(path_).parent_path(); !folder.empty())
+    std::filesystem::create_directories(folder);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw_errno("cannot open event log " + path_);
   const std::string data = slurp(path_);

@@ -23,7 +23,8 @@ struct EventLogOptions {
 
 class EventLogSink : public EventSink {
  public:
-  /// Opens (creates) `path` for appending; throws std::system_error if it cannot.
+  /// Opens (creates) `path` for appending, and its missing folders, as `--out` does; throws
+  /// std::system_error (or std::filesystem::filesystem_error) naming it if it cannot.
   explicit EventLogSink(std::string path, EventLogOptions options = {});
   ~EventLogSink() override;
   EventLogSink(const EventLogSink&) = delete;
