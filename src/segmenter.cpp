@@ -29,9 +29,10 @@ std::string to_string(Method method) {
 }
 
 SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
+  check_frame_rate(fps);
   const auto scale = [fps](int& frames) { frames = frames_at_rate(frames, fps); };
-  scale(p.divergence.window);  // first: frames_at_rate rejects a bad fps
   p.ccf.sigma *= fps / kCmuFps;
+  scale(p.divergence.window);
   for (int* frames : {&p.recurrence.before, &p.recurrence.after, &p.recurrence.step,
                       &p.recurrence.exclusion, &p.recurrence.pending, &p.recurrence.confirmation})
     scale(*frames);
