@@ -177,9 +177,16 @@ TEST(LiveNetwork, ASourceAtAnotherRateThanFpsIsNamed) {
       pacer.next();
     }
     ASSERT_TRUE(live.wait(30s)) << live.err();
-    const bool named = live.err().find("the source streams about 60 frames/s, --fps is 120") !=
-                       std::string::npos;
-    EXPECT_EQ(named, std::string(fps) == "120") << live.err();
+    // The rate is measured on the receiver's clock: about 60, within the check's own 10%.
+    std::smatch said;
+    const std::string err = live.err();
+    const bool named = std::regex_search(
+        err, said, std::regex("the source streams about (\\d+) frames/s, --fps is (\\d+)"));
+    EXPECT_EQ(named, std::string(fps) == "120") << err;
+    if (named) {
+      EXPECT_NEAR(std::stod(said[1].str()), 60, 6) << err;
+      EXPECT_EQ(said[2].str(), "120");
+    }
     EXPECT_EQ(last_line(live.out())["frames"], 180);
   }
 }

@@ -374,9 +374,10 @@ class SourceRateCheck {
   explicit SourceRateCheck(double fps) : fps_(fps) {}
 
   /// The source's thread, per frame: its number and handover time (steady seconds). Measures
-  /// frame numbers per second over the first 2 s.
+  /// frame numbers per second over 2 s, from the 10th frame: the first ones may wait for the
+  /// receiver to start.
   void on_frame(const Frame& frame) noexcept {
-    if (done_) return;
+    if (done_ || ++seen_ < kSkippedFrames) return;
     if (first_number_ < 0) {
       first_number_ = frame.number;
       first_seconds_ = frame.timestamp;
@@ -394,10 +395,12 @@ class SourceRateCheck {
   }
 
  private:
+  static constexpr int kSkippedFrames = 10;
   static constexpr double kMeasureSeconds = 2.0;
   static constexpr double kTolerance = 0.1;  // 120 against 100 or 144 Hz; not network jitter
   double fps_;
   bool done_ = false;
+  int seen_ = 0;
   int first_number_ = -1;
   double first_seconds_ = 0;
 };
