@@ -35,6 +35,7 @@
 #include "mocapseg/sinks/tcp_server.hpp"
 #include "mocapseg/sinks/view_server.hpp"
 #include "options.hpp"
+#include "takes.hpp"
 
 namespace mocapseg::cli {
 
@@ -99,12 +100,6 @@ struct SourceOptions {
   [[nodiscard]] replay::ReplayDriver open() const {
     take.require();
     return replay::open_take(take.bvh.empty() ? take.asf : take.bvh, take.amc, replay_options());
-  }
-
-  /// The motion's warnings (a truncated last frame, a frame rate other than 120) to stderr.
-  static void report_warnings(const replay::ReplayDriver& driver) {
-    for (const std::string& warning : driver.motion().warnings)
-      std::cerr << "mocapseg: warning: " << warning << '\n';
   }
 
   [[nodiscard]] std::string name() const { return take.name(); }
@@ -317,7 +312,7 @@ struct ReplayCommand {
   void run() {
     std::signal(SIGINT, on_interrupt);
     replay::ReplayDriver driver = source.open();
-    SourceOptions::report_warnings(driver);
+    report_warnings(driver.motion());
     stream.segmenter = segmenter.params();
     outputs.fps = driver.options().fps;  // the driver's: --fps, a BVH's own, or 120
     sinks::EventFanout fanout;
@@ -366,7 +361,6 @@ class EndRules {
   std::atomic<double> last_frame_{0};
 };
 
-/// `mocapseg live`: frames from a capture system instead of a file.
 /// Says once, on stderr, when a live source's frames come at another rate than --fps: every
 /// window is scaled to --fps, so it would last other durations than the documented ones.
 class SourceRateCheck {
@@ -405,6 +399,7 @@ class SourceRateCheck {
   double first_seconds_ = 0;
 };
 
+/// `mocapseg live`: frames from a capture system instead of a file.
 struct LiveCommand {
   std::string usb, serial, mvn, natnet, asf, trigger;
   drivers::UsbSourceOptions usb_options;
@@ -599,7 +594,7 @@ struct LatencyCommand {
     for (int i = 0; i < streams; ++i) {
       // Built in place: a driver owns a thread and neither copies nor moves.
       drivers.emplace_back(new replay::ReplayDriver(source.open()));
-      if (i == 0) SourceOptions::report_warnings(*drivers.back());  // every stream plays the same take
+      if (i == 0) report_warnings(drivers.back()->motion());  // every stream plays the same take
       runtime::SessionOptions options{stream, 1024, source.overflow_policy("auto"),
                                       source.name() + "#" + std::to_string(i)};
       options.fps = drivers.back()->options().fps;

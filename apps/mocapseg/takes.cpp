@@ -12,6 +12,11 @@
 
 namespace mocapseg::cli {
 
+void report_warnings(const Motion& motion) {
+  for (const std::string& warning : motion.warnings)
+    std::cerr << "mocapseg: warning: " << warning << '\n';
+}
+
 LoadedTake load_take(const TakeOptions& options) {
   options.require();
   LoadedTake take;
@@ -28,8 +33,7 @@ LoadedTake load_take(const TakeOptions& options) {
     take.motion = read_amc(options.amc, take.skeleton, options.frames);
   }
   if (options.fps > 0) take.fps = options.fps;
-  for (const std::string& warning : take.motion.warnings)
-    std::cerr << "mocapseg: warning: " << warning << '\n';
+  report_warnings(take.motion);
   take.features = compute_features(take.skeleton, take.motion);
   return take;
 }

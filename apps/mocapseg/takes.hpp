@@ -18,6 +18,9 @@ struct LoadedTake {
   double fps = kCmuFps;  ///< capture rate: --fps, else a BVH's Frame Time, else CMU's 120
 };
 
+/// The motion's warnings (a truncated last frame) to stderr, one `mocapseg: warning:` line each.
+void report_warnings(const Motion& motion);
+
 /// Reads the skeleton and motion (ASF/AMC or BVH), reports the motion's warnings on stderr,
 /// computes the features. Throws CLI::ValidationError when `options` name no take.
 [[nodiscard]] LoadedTake load_take(const TakeOptions& options);

@@ -138,8 +138,8 @@ struct BvhTake {
 
 /// Reads a BVH file. Throws ParseError on malformed content, std::runtime_error when the file
 /// cannot be opened, std::invalid_argument unless metres_per_unit is positive and finite.
-/// Motion::warnings names a truncated last frame, fewer frames than declared, and a frame rate
-/// other than 120 fps (every segmenter parameter counts 120-fps frames).
+/// Motion::warnings names a truncated last frame and fewer frames than declared. The rate is
+/// no warning: BvhTake::fps() is the rate the segmenter's parameters are scaled to.
 [[nodiscard]] BvhTake read_bvh(const std::string& path,
                                double metres_per_unit = kCmuBvhMetresPerUnit);
 [[nodiscard]] BvhTake parse_bvh(std::string_view text, const std::string& source,
