@@ -358,6 +358,7 @@ BoundaryScore score_boundaries(const std::vector<int>& detected, const std::vect
   score.detected = static_cast<int>(d.size());
   score.truth = static_cast<int>(t.size());
   std::size_t i = 0, j = 0;
+  double offsets = 0;
   while (i < d.size() && j < t.size()) {
     // Compared in 64 bits: frames near INT_MAX must not overflow d - t.
     const long long gap = static_cast<long long>(d[i]) - t[j];
@@ -367,10 +368,12 @@ BoundaryScore score_boundaries(const std::vector<int>& detected, const std::vect
       ++j;
     } else {
       ++score.matched;
+      offsets += static_cast<double>(gap < 0 ? -gap : gap);
       ++i;
       ++j;
     }
   }
+  score.mean_offset = score.matched > 0 ? offsets / score.matched : 0.0;
   // Nothing detected is never wrong (precision 1); nothing to find is always found (recall 1).
   score.precision = d.empty() ? 1.0 : ratio(score.matched, score.detected);
   score.recall = t.empty() ? 1.0 : ratio(score.matched, score.truth);

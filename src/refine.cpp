@@ -100,15 +100,44 @@ std::vector<double> frame_log_densities(const Gmm& model, const FeatureMatrix& f
   return densities;
 }
 
-/// Per frame of `rows`, minus the distance to its nearest pose among the `training` rows: the
-/// log-density of a nearest-neighbour model, up to the terms every frame shares.
+/// Which way a pose's motion is measured: the left neighbour is the behaviour a frame would
+/// continue, so its motion there is the one that led to it; the right neighbour is the one a
+/// frame would begin, so its motion there is the one that follows it. Neither crosses the split
+/// whose sides it scores, so an abrupt change (a splice, a jump cut) is placed to the frame.
+enum class MotionSide { arriving, leaving };
+
+/// The rows' poses and, with a lag, each pose's motion beside it: its change over `lag` frames
+/// arriving at it or leaving it, times `weight`. Indices are held inside `within`, so that the
+/// same rows give the same values whether the matrix is the whole take (offline) or the stream's
+/// snapshot of the neighbourhood.
+Eigen::MatrixXd poses_in_motion(const FeatureMatrix& features, const Interval& rows,
+                                const Interval& within, MotionSide side,
+                                const RefineParams& params) {
+  const Eigen::MatrixXd poses = features.middleRows(rows.start, rows.length());
+  if (params.motion_lag <= 0) return poses;
+  Eigen::MatrixXd augmented(poses.rows(), 2 * poses.cols());
+  augmented.leftCols(poses.cols()) = poses;
+  for (int t = rows.start; t <= rows.end; ++t) {
+    const int from = side == MotionSide::arriving ? std::max(t - params.motion_lag, within.start) : t;
+    const int to = side == MotionSide::leaving ? std::min(t + params.motion_lag, within.end) : t;
+    augmented.row(t - rows.start).rightCols(poses.cols()) =
+        params.motion_weight * (features.row(to) - features.row(from));
+  }
+  return augmented;
+}
+
+/// Per frame of `rows`, minus the distance to its nearest pose in motion among the `training`
+/// rows: the log-density of a nearest-neighbour model, up to the terms every frame shares.
+/// `span` holds every frame the refinement sees (both neighbours and the pending region).
 std::vector<double> frame_nearest_scores(const FeatureMatrix& features, const Interval& training,
-                                         const Interval& rows) {
+                                         const Interval& rows, const Interval& span,
+                                         MotionSide side, const RefineParams& params) {
+  const Eigen::MatrixXd model = poses_in_motion(features, training, training, side, params);
+  const Eigen::MatrixXd queries = poses_in_motion(features, rows, span, side, params);
   std::vector<double> scores;
   scores.reserve(static_cast<std::size_t>(rows.length()));
-  const auto model = features.middleRows(training.start, training.length());
-  for (int t = rows.start; t <= rows.end; ++t)
-    scores.push_back(-std::sqrt((model.rowwise() - features.row(t)).rowwise().squaredNorm().minCoeff()));
+  for (Eigen::Index i = 0; i < queries.rows(); ++i)
+    scores.push_back(-std::sqrt((model.rowwise() - queries.row(i)).rowwise().squaredNorm().minCoeff()));
   return scores;
 }
 
@@ -118,9 +147,11 @@ std::pair<std::vector<double>, std::vector<double>> side_scores(const FeatureMat
                                                                 const Interval& right,
                                                                 const Interval& pending,
                                                                 const RefineParams& params) {
-  if (params.mode == RefineMode::nearest)
-    return {frame_nearest_scores(features, left, pending),
-            frame_nearest_scores(features, right, pending)};
+  if (params.mode == RefineMode::nearest) {
+    const Interval span{left.start, right.end};
+    return {frame_nearest_scores(features, left, pending, span, MotionSide::arriving, params),
+            frame_nearest_scores(features, right, pending, span, MotionSide::leaving, params)};
+  }
   return {frame_log_densities(fit_rows(features, left, params.gmm), features, pending),
           frame_log_densities(fit_rows(features, right, params.gmm), features, pending)};
 }

@@ -39,6 +39,7 @@ SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
   scale(p.coarse.min_segment);
   scale(p.regions.pair_gap);
   scale(p.refine.context);
+  scale(p.refine.motion_lag);
   scale(p.verify.sample_step);
   for (int* frames : {&p.pca.initial_frames, &p.pca.lag, &p.pca.first_test,
                       &p.ppca.initial_frames, &p.ppca.window, &p.ppca.step})
@@ -76,6 +77,8 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"covariance_floor", p.refine.gmm.covariance_floor},
       {"seed", p.refine.gmm.seed},
       {"gmm_context", p.refine.context},
+      {"split_motion_lag", p.refine.motion_lag},
+      {"split_motion_weight", p.refine.motion_weight},
       {"min_divergence", p.verify.min_divergence},
       {"divergence_sample_step", p.verify.sample_step},
       {"min_novelty", p.verify.min_novelty},

@@ -306,6 +306,7 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
     // Peaks come in frame order, at least min_segment apart: a new one is the last change.
     Change change;
     change.id = open_peak_id_ = next_id_++;
+    change.left_floor = next_left_floor_;
     changes_.push_back(change);
   } else if (open == changes_.end() || open->refined || open->job.valid()) {
     return;  // retracted, or decided once confirmed: nothing moves it
@@ -321,10 +322,10 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
 }
 
 int StreamingSegmenter::confidence_start_before(std::size_t index) const {
-  if (index == 0) return 0;
   // As offline: the confidence region starts after the pending region before it, wherever
-  // refinement put that boundary.
-  return changes_[index - 1].pending.frames.end + 1;
+  // refinement put that boundary, or after one whose boundary refinement retracted.
+  const int floor = std::min(changes_[index].left_floor, changes_[index].pending.frames.start);
+  return index == 0 ? floor : std::max(floor, changes_[index - 1].pending.frames.end + 1);
 }
 
 bool StreamingSegmenter::settled(const Change& change) const {
@@ -380,8 +381,11 @@ void StreamingSegmenter::apply_refinements(bool all) {
     const std::optional<int> outcome = change.job.get();
     change.job = {};
     ++refinements_decided_;
-    if (!outcome) {  // retracted: its neighbours become one confidence region
+    if (!outcome) {  // retracted: its pending region still bounds the next change's left side
       emit(EventType::retracted, change, change.position());
+      const int floor = change.pending.frames.end + 1;
+      if (k + 1 < changes_.size()) changes_[k + 1].left_floor = std::max(changes_[k + 1].left_floor, floor);
+      else next_left_floor_ = floor;
       changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
       continue;

@@ -201,9 +201,14 @@ TEST(Cli, ATakeAtHalfTheRateIsCutAtTheSameTimes) {
       return nlohmann::json::parse(scored.output)["takes"][0];
     };
     const std::string full_args = "--asf " + asf + " --amc " + amc;
+    // The same boundaries found, each at the same time to within 2 frames of 120 fps.
+    const auto same_boundaries = [&](const nlohmann::json& a, const nlohmann::json& b) {
+      for (const char* count : {"matched", "detected", "truth"}) EXPECT_EQ(a[count], b[count]) << take;
+      EXPECT_NEAR(a["mean_offset"].get<double>(), b["mean_offset"].get<double>(), 2) << take;
+    };
     const auto at_120 = scores("stream " + full_args), at_60 = scores("stream " + args);
-    EXPECT_EQ(at_60["at_60"], at_120["at_60"]) << take;
-    EXPECT_EQ(at_60["at_120"], at_120["at_120"]) << take;
+    same_boundaries(at_60["at_60"], at_120["at_60"]);
+    same_boundaries(at_60["at_120"], at_120["at_120"]);
     EXPECT_NEAR(at_60["max_error_rate"].get<double>(), at_120["max_error_rate"].get<double>(),
                 0.02) << take;
     for (const char* type : {"provisional", "refined"}) {
@@ -211,7 +216,7 @@ TEST(Cli, ATakeAtHalfTheRateIsCutAtTheSameTimes) {
       EXPECT_NEAR(at_60["delay"][type]["median_s"].get<double>(),
                   at_120["delay"][type]["median_s"].get<double>(), 0.05) << take << " " << type;
     }
-    EXPECT_EQ(scores("segment " + args)["at_60"], scores("segment " + full_args)["at_60"]) << take;
+    same_boundaries(scores("segment " + args)["at_60"], scores("segment " + full_args)["at_60"]);
   }
 }
 

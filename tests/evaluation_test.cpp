@@ -234,6 +234,13 @@ TEST(ScoreBoundaries, ToleranceIsInclusive) {
   EXPECT_EQ(score_boundaries({100}, {100}, 0).matched, 1);
 }
 
+TEST(ScoreBoundaries, MeanOffsetIsOverTheMatchedPairsOnly) {
+  const BoundaryScore score = score_boundaries({160, 495, 900}, {100, 510, 2000}, 60);
+  EXPECT_EQ(score.matched, 2);
+  EXPECT_DOUBLE_EQ(score.mean_offset, (60 + 15) / 2.0);  // 900 and 2000 are unmatched
+  EXPECT_DOUBLE_EQ(score_boundaries({900}, {100}, 60).mean_offset, 0.0);
+}
+
 TEST(ScoreBoundaries, OneDetectionNearTwoTruthsMatchesOnce) {
   const BoundaryScore score = score_boundaries({100}, {90, 110}, 20);
   EXPECT_EQ(score.matched, 1);

@@ -134,6 +134,34 @@ TEST(Refinement, LikelihoodAndNearestPoseSplitsFindACyclicChange) {
   }
 }
 
+// A fast cycle through pose 0 (frames before 1520), the actor then standing still at pose 0 for
+// 30 frames, then standing still at a pose 0.05 away. The still stretch holds a pose the cycle
+// passed through, but the motion of the stand that follows: compared as poses only it goes to
+// the cycle (boundary after it), compared as poses in motion to the stand (boundary before it,
+// within the motion lag, where the frames' motion still mixes both).
+TEST(Refinement, NearestSplitGivesAStillStretchToTheMotionItContinues) {
+  constexpr int kStill = 1520, kStand = 1550;
+  const TakeFeatures f = synthetic(
+      3000,
+      [](int t, int d) {
+        if (t < kStill) return d == 0 ? std::sin(2 * M_PI * t / 40.0) : 0.0;
+        return t >= kStand && d == 1 ? 0.05 : 0.0;
+      },
+      [](int, int) { return 0.0; });
+  Regions regions;
+  regions.confidence = {{0, 1499}, {1600, 2999}};
+  regions.pending = {{{1500, 1599}, 1550, true, true}};
+  RefineParams poses_only;
+  poses_only.motion_lag = 0;
+  EXPECT_EQ(refine_boundaries(f, regions, poses_only), std::vector<int>{kStand});
+  const RefineParams in_motion;
+  ASSERT_EQ(in_motion.motion_lag, 24);
+  const std::vector<int> boundary = refine_boundaries(f, regions, in_motion);
+  ASSERT_EQ(boundary.size(), 1u);
+  EXPECT_GE(boundary[0], kStill);
+  EXPECT_LE(boundary[0], kStill + in_motion.motion_lag);
+}
+
 TEST(Refinement, NearestIsANamedMode) {
   EXPECT_EQ(parse_refine_mode("nearest"), RefineMode::nearest);
   EXPECT_EQ(to_string(RefineMode::nearest), "nearest");

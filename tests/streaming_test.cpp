@@ -14,6 +14,35 @@
 namespace mocapseg {
 namespace {
 
+/// Retractions before the end of the take: of boundaries refined first (a superseded peak) and
+/// of boundaries never refined (refinement's verification retracted them).
+struct Retractions {
+  int after_refining = 0;
+  int unrefined = 0;
+};
+
+Retractions count_retractions(const std::vector<BoundaryEvent>& events, int frames) {
+  std::set<int> refined;
+  Retractions counts;
+  for (const BoundaryEvent& e : events) {
+    if (e.type == EventType::refined) refined.insert(e.id);
+    if (e.type != EventType::retracted || e.emitted_at >= frames - 1) continue;
+    ++(refined.count(e.id) ? counts.after_refining : counts.unrefined);
+  }
+  return counts;
+}
+
+struct SharedTake {
+  Skeleton skeleton;
+  Motion motion;
+};
+
+SharedTake read_shared_take(const std::string& asf, const std::string& amc) {
+  Skeleton skeleton = read_asf(testing::data_path(asf));
+  Motion motion = read_amc(testing::data_path(amc), skeleton);
+  return {std::move(skeleton), std::move(motion)};
+}
+
 std::vector<BoundaryEvent> stream_take(const Skeleton& skeleton, const Motion& motion,
                                        StreamingSegmenter& segmenter) {
   std::vector<BoundaryEvent> events;
@@ -202,8 +231,8 @@ TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
 
 // With the defaults (the recurrence detector, the nearest-pose split over 2 s of each side),
 // offline is the stream run to its end: the same segments, to the frame; with the divergence
-// detector too. On 14_14 the twist's recurrence cuts come 250 frames apart, so two are refined
-// before the next is found and then revised.
+// detector too. On 14_14 the twist's recurrence cuts come 250-300 frames apart, so three are
+// refined before the next is found and then revised (by 1 to 14 frames).
 TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   for (const auto& [asf, amc] : {std::pair{"cmu/13.asf", "cmu/13_30.amc"},
@@ -226,7 +255,7 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
       if (method != Method::recurrence) continue;
       const auto revised = std::count_if(refined_events.begin(), refined_events.end(),
                                          [](const auto& id_count) { return id_count.second > 1; });
-      EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 2 : 0) << amc;
+      EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 3 : 0) << amc;
     }
   }
 }
@@ -237,26 +266,37 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
 // second comes, and ends, whatever the confirmation, with the offline segmentation.
 TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheStreamEndsAsOffline) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
-  const Motion motion = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
+  const auto [skeleton, motion] = read_shared_take("cmu/13.asf", "cmu/13_30.amc");
   StreamParams params;
   params.segmenter.recurrence.before = 600;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
   for (const int confirmation : {0, 60, 120}) {
     params.segmenter.recurrence.confirmation = confirmation;
     StreamingSegmenter segmenter(skeleton, params);
-    std::set<int> refined;
-    int retracted_after_refining = 0;
-    for (const BoundaryEvent& e : stream_take(skeleton, motion, segmenter)) {
-      if (e.type == EventType::refined) refined.insert(e.id);
-      if (e.type == EventType::retracted && refined.count(e.id) && e.emitted_at < motion.frames() - 1)
-        ++retracted_after_refining;
-    }
+    const Retractions retractions =
+        count_retractions(stream_take(skeleton, motion, segmenter), motion.frames());
     EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries)
         << "confirmation " << confirmation;
     // Symmetric confirmation (0: when final) never refines a peak that is then superseded.
-    EXPECT_EQ(retracted_after_refining > 0, confirmation > 0) << "confirmation " << confirmation;
+    EXPECT_EQ(retractions.after_refining > 0, confirmation > 0) << "confirmation " << confirmation;
   }
+}
+
+// Offline refines every candidate between all candidates' pending regions, and only then merges;
+// so a boundary that the stream's refinement retracts still bounds the left side of the next one.
+// With a 2 s window B, 14_14 has such retractions just before the twist, whose first boundary
+// the stream put 13 frames off offline's while the next change's left side reached back past it.
+TEST(StreamingRecurrence, ABoundaryItsRefinementRetractsStillBoundsTheNextLeftSide) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto [skeleton, motion] = read_shared_take("cmu/14.asf", "cmu/14_14.amc");
+  StreamParams params;
+  params.segmenter.recurrence.after = 240;
+  const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
+  StreamingSegmenter segmenter(skeleton, params);
+  const Retractions retractions =
+      count_retractions(stream_take(skeleton, motion, segmenter), motion.frames());
+  EXPECT_GE(retractions.unrefined, 1);
+  EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries);
 }
 
 // Offline is the stream run to its end: a scale-free detector's stream decides exactly the

@@ -68,7 +68,8 @@ nlohmann::json evaluation_json(const std::string& take, const Evaluation& e, int
   const auto boundary = [](const BoundaryScore& b) {
     return nlohmann::json{{"tolerance", b.tolerance}, {"precision", b.precision},
                           {"recall", b.recall},       {"f1", b.f1},
-                          {"detected", b.detected},   {"truth", b.truth}};
+                          {"detected", b.detected},   {"truth", b.truth},
+                          {"matched", b.matched},     {"mean_offset", b.mean_offset}};
   };
   nlohmann::json errors = nlohmann::json::array();
   for (const SegmentError& s : e.segment_errors) errors.push_back(s.error_rate);
@@ -85,25 +86,27 @@ nlohmann::json evaluation_json(const std::string& take, const Evaluation& e, int
 }
 
 void print_table(const nlohmann::json& rows) {
-  std::printf("%-8s %4s %7s %7s %7s %7s %7s %7s\n", "take", "segs", "F1@60", "F1@120", "maxER",
-              "meanER", "cov", "covTol");
-  double f60 = 0, f120 = 0, max_er = 0, mean_er = 0, cov = 0, cov_tol = 0;
+  std::printf("%-8s %4s %7s %7s %7s %7s %7s %7s %7s\n", "take", "segs", "F1@60", "F1@120", "maxER",
+              "meanER", "cov", "covTol", "|d|@60");
+  double f60 = 0, f120 = 0, max_er = 0, mean_er = 0, cov = 0, cov_tol = 0, offset = 0;
   for (const auto& r : rows) {
-    std::printf("%-8s %4d %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f\n",
+    std::printf("%-8s %4d %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.1f\n",
                 r["take"].get<std::string>().c_str(), r["segments"].get<int>(),
                 r["at_60"]["f1"].get<double>(), r["at_120"]["f1"].get<double>(),
                 r["max_error_rate"].get<double>(), r["mean_error_rate"].get<double>(),
-                r["coverage_strict"].get<double>(), r["coverage_tolerant"].get<double>());
+                r["coverage_strict"].get<double>(), r["coverage_tolerant"].get<double>(),
+                r["at_60"]["mean_offset"].get<double>());
     f60 += r["at_60"]["f1"].get<double>();
     f120 += r["at_120"]["f1"].get<double>();
     max_er += r["max_error_rate"].get<double>();
     mean_er += r["mean_error_rate"].get<double>();
     cov += r["coverage_strict"].get<double>();
     cov_tol += r["coverage_tolerant"].get<double>();
+    offset += r["at_60"]["mean_offset"].get<double>();
   }
   const double n = static_cast<double>(rows.size());
-  std::printf("%-8s %4s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f\n", "mean", "", f60 / n, f120 / n,
-              max_er / n, mean_er / n, cov / n, cov_tol / n);
+  std::printf("%-8s %4s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.1f\n", "mean", "", f60 / n,
+              f120 / n, max_er / n, mean_er / n, cov / n, cov_tol / n, offset / n);
 }
 
 struct EvalCommand {

@@ -121,6 +121,12 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--gmm-context", p.refine.context,
                "confidence-region frames nearest the pending region that train a GMM (0 = all)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--split-motion-lag", p.refine.motion_lag,
+               "nearest split: compare each pose with its change over this many frames (0 = poses only)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--split-motion-weight", p.refine.motion_weight,
+               "nearest split: the weight of that change beside the pose")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--min-divergence", p.verify.min_divergence,
                "merge neighbouring segments whose GMMs diverge less (nats/frame; 0 = off)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();

@@ -36,6 +36,9 @@ struct BoundaryScore {
   int detected = 0;
   int truth = 0;
   double precision = 0, recall = 0, f1 = 0;
+  /// Mean |detected - true| over the matched pairs, frames (0 when none): how close the boundaries
+  /// F1 counts as found are to the human cuts.
+  double mean_offset = 0;
 };
 
 /// One-to-one matching of detected to true boundaries within +-tolerance frames (an optimal

@@ -34,6 +34,16 @@ struct RefineParams {
   /// the stream run to its end; it also keeps the cost independent of segment length, and models
   /// a behaviour as it is next to the boundary rather than as it drifted far from it.
   int context = 240;
+  /// The nearest-pose split compares poses in motion: each frame with the change that led to it
+  /// over this many frames (0.2 s, the recurrence detector's exclusion) when scored under the
+  /// left neighbour, and with the change that follows it when scored under the right one. A
+  /// frame then joins the behaviour whose motion it continues, not just one that passed through
+  /// its pose: a jumping jack and a stand share their pose, not their motion. 0 = poses only
+  /// (the split until 2026-12-18).
+  int motion_lag = 24;
+  /// The motion's weight beside the pose: 1 counts a pose change over motion_lag frames as much
+  /// as the same difference between two poses (both in radians or metres).
+  double motion_weight = 1.0;
 };
 
 /// Table 2 for one half X: true if it belongs to region k, false for k+1. Arguments are

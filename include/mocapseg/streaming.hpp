@@ -177,6 +177,10 @@ class StreamingSegmenter {
     bool refined = false;
     int frame = 0;        ///< refined boundary
     int right_modelled = -1;  ///< last frame of the right side its refinement modelled
+    /// The left side starts at or after this frame: after the pending region of a change that
+    /// refinement retracted before it, because offline's confidence regions lie between all
+    /// candidates, whichever of them verification keeps.
+    int left_floor = 0;
     /// A refinement under way: its outcome (the refined frame, or nothing to retract) takes
     /// effect at frame `due`, whether it ran on a worker thread or runs then.
     std::shared_future<std::optional<int>> job;
@@ -244,6 +248,7 @@ class StreamingSegmenter {
   int frames_ = 0;
   int next_id_ = 0;
   int open_peak_id_ = -1;  // the change of the score peak the picker last reported fresh
+  int next_left_floor_ = 0;  // a retracted last change's bound, for the change that comes next
   int refinements_started_ = 0;
   int refinements_decided_ = 0;
   double timestamp_ = 0;
