@@ -24,13 +24,15 @@ int clamped_confirmation(int confirmation, int half_width, int delay) {
 }  // namespace
 
 ScorePeakPicker::ScorePeakPicker(double threshold, int min_separation, int max_half_width,
-                                 int confirmation)
+                                 int confirmation, int max_reach_before)
     : threshold_(threshold),
       min_separation_(checked_separation(min_separation)),
       max_half_width_(clamped_half_width(min_separation, max_half_width)),
+      reach_before_(max_reach_before < 0 ? max_half_width_
+                                         : std::min(max_reach_before, min_separation_ - 1)),
       delay_(min_separation_ - 1),
       confirmation_(clamped_confirmation(confirmation, max_half_width_, delay_)),
-      values_(static_cast<std::size_t>(delay_ + max_half_width_ + 1)) {}
+      values_(static_cast<std::size_t>(delay_ + reach_before_ + 1)) {}
 
 std::optional<ScorePeakPicker::Update> ScorePeakPicker::push(double value) {
   values_.push_back(value);
@@ -76,7 +78,7 @@ bool ScorePeakPicker::beats_the_values_before(int frame) const {
 Candidate ScorePeakPicker::candidate(int peak, int last_known) const {
   const double half = 0.5 * at(peak);
   int first = peak, last = peak;
-  while (first > 0 && peak - first < max_half_width_ && at(first - 1) >= half) --first;
+  while (first > 0 && peak - first < reach_before_ && at(first - 1) >= half) --first;
   while (last < last_known && last - peak < max_half_width_ && at(last + 1) >= half) ++last;
   return {peak, {first, last}};
 }

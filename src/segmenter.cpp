@@ -34,7 +34,8 @@ SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
   p.ccf.sigma *= fps / kCmuFps;
   scale(p.divergence.window);
   for (int* frames : {&p.recurrence.before, &p.recurrence.after, &p.recurrence.step,
-                      &p.recurrence.exclusion, &p.recurrence.pending, &p.recurrence.confirmation})
+                      &p.recurrence.exclusion, &p.recurrence.pending, &p.recurrence.pending_before,
+                      &p.recurrence.confirmation})
     scale(*frames);
   scale(p.coarse.min_segment);
   scale(p.regions.pair_gap);
@@ -60,6 +61,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"recurrence_mirror", p.recurrence.mirror},
       {"recurrence_threshold", p.recurrence.threshold},
       {"recurrence_pending", p.recurrence.pending},
+      {"recurrence_pending_before", p.recurrence.pending_before},
       {"recurrence_confirmation", p.recurrence.confirmation},
       {"q", p.ccf.ppca.q},
       {"scatter_over_frames", p.ccf.ppca.scatter_over_frames},
@@ -105,7 +107,8 @@ ScorePeakPicker score_peak_picker(const SegmenterParams& params) {
   const bool recurrence = params.method == Method::recurrence;
   return {score_threshold(params), params.coarse.min_segment,
           recurrence ? params.recurrence.pending : params.divergence.window,
-          recurrence ? params.recurrence.confirmation : 0};
+          recurrence ? params.recurrence.confirmation : 0,
+          recurrence && params.recurrence.pending_before > 0 ? params.recurrence.pending_before : -1};
 }
 
 std::string score_label(Method method) {

@@ -13,9 +13,10 @@ namespace {
 
 /// The definition, by brute force over the whole curve.
 std::vector<Candidate> peaks_by_definition(const Eigen::VectorXd& score, double threshold,
-                                           int separation, int half_width) {
+                                           int separation, int half_width, int reach_before = -1) {
   const auto n = static_cast<int>(score.size());
   half_width = std::min(half_width, separation - 1);
+  reach_before = reach_before < 0 ? half_width : std::min(reach_before, separation - 1);
   std::vector<Candidate> peaks;
   for (int t = 1; t + 1 < n; ++t) {
     bool peak = score[t] >= threshold;
@@ -23,7 +24,7 @@ std::vector<Candidate> peaks_by_definition(const Eigen::VectorXd& score, double 
     for (int u = t + 1; peak && u < std::min(n, t + separation); ++u) peak = score[u] <= score[t];
     if (!peak) continue;
     int first = t, last = t;
-    while (first > 0 && t - first < half_width && score[first - 1] >= 0.5 * score[t]) --first;
+    while (first > 0 && t - first < reach_before && score[first - 1] >= 0.5 * score[t]) --first;
     while (last + 1 < n && last - t < half_width && score[last + 1] >= 0.5 * score[t]) ++last;
     peaks.push_back({t, {first, last}});
   }
@@ -57,8 +58,25 @@ TEST(ScorePeaks, OfflinePeaksAreTheDefinitionsOnRandomCurves) {
         EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 60, confirmation)), expected)
             << "seed " << seed << ", separation " << separation << ", confirmation "
             << confirmation;
+      // A pending region that may reach further back than forward.
+      EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.0, separation, 60, 0, 150)),
+                peaks_by_definition(curve, 1.0, separation, 60, 150))
+          << "seed " << seed << ", separation " << separation;
     }
   }
+}
+
+// A score that ramps up through a gradual change: with a reach back, the window follows the ramp
+// as far back as the peak's radius, and forward only `max_half_width`; without, both ways.
+TEST(ScorePeaks, TheWindowReachesBackAlongARampFurtherThanForward) {
+  Eigen::VectorXd curve = Eigen::VectorXd::Zero(600);
+  for (int t = 100; t <= 300; ++t) curve[t] = 1.0 + (t - 100) / 200.0;  // 1.0 .. 2.0 at 300
+  for (int t = 301; t < 600; ++t) curve[t] = 1.5;                        // stays above half ahead
+  const std::vector<Candidate> peaks = score_peaks(curve, ScorePeakPicker(1.5, 180, 60, 0, 500));
+  ASSERT_EQ(peaks.size(), 1u);
+  EXPECT_EQ(peaks[0], (Candidate{300, {300 - 179, 300 + 60}}));
+  EXPECT_EQ(score_peaks(curve, ScorePeakPicker(1.5, 180, 60)),
+            (std::vector<Candidate>{{300, {240, 360}}}));
 }
 
 TEST(ScorePeaks, AConfirmedPeakIsSupersededByAHigherOneBeforeItIsFinal) {

@@ -88,6 +88,9 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--pending", p.recurrence.pending,
                "recurrence: frames either side of a peak that refinement may move it")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--pending-before", p.recurrence.pending_before,
+               "recurrence: frames before a peak its pending region may reach back (0 = --pending)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--q", p.ccf.ppca.q, "PPCA principal directions kept (eq. 11)")
       ->check(CLI::Range(1, kFeatureDims - 1))->capture_default_str();
   c.add_option("--scatter-over-frames", p.ccf.ppca.scatter_over_frames,

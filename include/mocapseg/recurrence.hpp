@@ -50,6 +50,12 @@ struct RecurrenceParams {
   /// (0.5 s: the accuracy users cut clips at). The score's own peak already sits at the change;
   /// a wider region lets the GMM split wander to the far side of a transition.
   int pending = 60;
+  /// Frames before a peak that its pending region may reach back, while the score stays above
+  /// half the peak; 0 = `pending`. The score peaks once window B holds only the new behaviour,
+  /// so a gradual change lies mostly before its peak, and reaching back costs no look-ahead; but
+  /// a boundary placed earlier is refined later after it (README: 120 and 179 frames place
+  /// boundaries nearer the human cuts and lift 86_01's median refined delay above 3 s).
+  int pending_before = 0;
   /// Frames after a peak with no higher score before the stream refines it (1 s;
   /// ScorePeakPicker's confirmation, 0: min_segment - 1). A higher score within min_segment
   /// still displaces it: the stream then retracts the boundary and announces the higher peak,

@@ -5,9 +5,11 @@
 // A frame is a peak when its score reaches the threshold and is the highest within
 // `min_separation` frames either side (of equal values the earlier wins): non-maximum suppression
 // with a fixed radius, which needs only a bounded look-ahead. Its candidate window spans the
-// frames around it where the score stays at or above half the peak, at most `max_half_width`
-// either side (and less than `min_separation`): the pending region that refinement may move the
-// boundary in.
+// frames around it where the score stays at or above half the peak: the pending region that
+// refinement may move the boundary in. It reaches at most `max_half_width` frames either side
+// (and less than `min_separation`), or back as far as `max_reach_before` when that is given (a
+// two-window score peaks once the window after holds only the new behaviour, at the end of a
+// gradual transition; looking back costs no look-ahead).
 //
 // Online, a peak is reported as soon as it is a candidate: the first value above the threshold
 // that is higher than the `min_separation - 1` values before it. It moves while a higher value
@@ -100,9 +102,10 @@ class ScorePeakPicker {
 
   /// A min_separation below 2 counts as 2: a peak needs a frame after it to show it is one.
   /// A confirmation beyond the final delay (or 0) counts as that delay, one below the window's
-  /// half-width as the half-width. Throws std::invalid_argument for max_half_width < 0.
+  /// half-width as the half-width. A max_reach_before below 0 is max_half_width, one beyond
+  /// min_separation - 1 is that. Throws std::invalid_argument for max_half_width < 0.
   ScorePeakPicker(double threshold, int min_separation, int max_half_width,
-                  int confirmation = 0);
+                  int confirmation = 0, int max_reach_before = -1);
 
   /// The score of frame `frames()`; fixed capacity, no allocation.
   [[nodiscard]] std::optional<Update> push(double value);
@@ -122,7 +125,7 @@ class ScorePeakPicker {
   [[nodiscard]] Candidate candidate(int peak, int last_known) const;
 
   double threshold_;
-  int min_separation_, max_half_width_, delay_, confirmation_;
+  int min_separation_, max_half_width_, reach_before_, delay_, confirmation_;
   RingBuffer<double> values_;
   int frames_ = 0;
   int peak_ = -1;  // the open peak's frame; -1 when none is open
