@@ -255,9 +255,7 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
       const int at = c.position();
       if (std::abs(at - candidate.frame) < min_segment) return;
     }
-    Change change;
-    change.id = next_id_++;
-    changes_.push_back(change);
+    changes_.push_back(new_change());
     target = &changes_.back();
     created = true;
   }
@@ -304,10 +302,8 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
   }
   if (update.fresh) {
     // Peaks come in frame order, at least min_segment apart: a new one is the last change.
-    Change change;
-    change.id = open_peak_id_ = next_id_++;
-    change.left_floor = next_left_floor_;
-    changes_.push_back(change);
+    changes_.push_back(new_change());
+    open_peak_id_ = changes_.back().id;
   } else if (open == changes_.end() || open->refined || open->job.valid()) {
     return;  // retracted, or decided once confirmed: nothing moves it
   }
@@ -319,6 +315,13 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
   change.last_update = frames_ - 1;
   set_pending(change);
   if (update.fresh) emit(EventType::provisional, change, change.pending.provisional);
+}
+
+StreamingSegmenter::Change StreamingSegmenter::new_change() {
+  Change change;
+  change.id = next_id_++;
+  change.left_floor = next_left_floor_;
+  return change;
 }
 
 int StreamingSegmenter::confidence_start_before(std::size_t index) const {

@@ -192,6 +192,8 @@ class StreamingSegmenter {
   /// `channels`, or their copy with each non-finite value replaced by the channel's last finite
   /// one.
   [[nodiscard]] const double* finite_channels(const double* channels);
+  /// The next id, and the left bound a retracted last change left for it.
+  [[nodiscard]] Change new_change();
   void add_candidate(const Candidate& candidate, bool from_angle);
   /// The CCF channels' cuts of one frame, taken by the paper's detector only.
   void add_cuts(const std::optional<Candidate>& angle, const std::optional<Candidate>& distance);
