@@ -32,14 +32,14 @@ Retractions count_retractions(const std::vector<BoundaryEvent>& events, int fram
   return counts;
 }
 
-struct SharedTake {
+struct LoadedTake {
   Skeleton skeleton;
   Motion motion;
 };
 
-SharedTake read_shared_take(const std::string& asf, const std::string& amc) {
-  Skeleton skeleton = read_asf(testing::data_path(asf));
-  Motion motion = read_amc(testing::data_path(amc), skeleton);
+LoadedTake read_shared_take(const testing::SharedTake& take) {
+  Skeleton skeleton = read_asf(testing::data_path("cmu/" + take.subject + ".asf"));
+  Motion motion = read_amc(testing::data_path("cmu/" + take.take + ".amc"), skeleton);
   return {std::move(skeleton), std::move(motion)};
 }
 
@@ -266,7 +266,7 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
 // second comes, and ends, whatever the confirmation, with the offline segmentation.
 TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheStreamEndsAsOffline) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  const auto [skeleton, motion] = read_shared_take("cmu/13.asf", "cmu/13_30.amc");
+  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[0]);  // 13_30
   StreamParams params;
   params.segmenter.recurrence.before = 600;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
@@ -288,7 +288,7 @@ TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheStreamEndsAsOffline) {
 // the stream put 13 frames off offline's while the next change's left side reached back past it.
 TEST(StreamingRecurrence, ABoundaryItsRefinementRetractsStillBoundsTheNextLeftSide) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  const auto [skeleton, motion] = read_shared_take("cmu/14.asf", "cmu/14_14.amc");
+  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
   StreamParams params;
   params.segmenter.recurrence.after = 240;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
