@@ -40,8 +40,8 @@ Candidate candidate_between(int left, int right) {
   return {left + (right - left) / 2, {left, right}};
 }
 
-double mean_of(const Eigen::VectorXd& signal, int first, int last) {
-  return signal.segment(first, last - first + 1).mean();
+Eigen::RowVectorXd mean_of(const Eigen::MatrixXd& signal, int first, int last) {
+  return signal.middleRows(first, last - first + 1).colwise().mean();
 }
 
 }  // namespace
@@ -130,8 +130,8 @@ std::vector<Candidate> combine_cuts(std::vector<Candidate> maxima_cuts,
 }
 
 std::vector<Candidate> enforce_min_segment(std::vector<Candidate> candidates,
-                                           const Eigen::VectorXd& signal, int min_frames) {
-  const auto frames = static_cast<int>(signal.size());
+                                           const Eigen::MatrixXd& signal, int min_frames) {
+  const auto frames = static_cast<int>(signal.rows());
   while (!candidates.empty()) {
     // Segment k runs from boundary k-1 (or 0) to boundary k - 1 (or the end).
     const auto start_of = [&](std::size_t k) { return k == 0 ? 0 : candidates[k - 1].frame; };
@@ -145,14 +145,25 @@ std::vector<Candidate> enforce_min_segment(std::vector<Candidate> candidates,
     // Remove the boundary on the side of the neighbour with the closer mean level.
     std::size_t remove = shortest == 0 ? 0 : shortest - 1;
     if (shortest > 0 && shortest < candidates.size()) {
-      const double level = mean_of(signal, start_of(shortest), end_of(shortest));
-      const double left = mean_of(signal, start_of(shortest - 1), end_of(shortest - 1));
-      const double right = mean_of(signal, start_of(shortest + 1), end_of(shortest + 1));
-      remove = std::abs(level - left) <= std::abs(level - right) ? shortest - 1 : shortest;
+      const Eigen::RowVectorXd level = mean_of(signal, start_of(shortest), end_of(shortest));
+      const Eigen::RowVectorXd left = mean_of(signal, start_of(shortest - 1), end_of(shortest - 1));
+      const Eigen::RowVectorXd right =
+          mean_of(signal, start_of(shortest + 1), end_of(shortest + 1));
+      remove = (level - left).norm() <= (level - right).norm() ? shortest - 1 : shortest;
     }
     candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(remove));
   }
   return candidates;
+}
+
+std::vector<int> enforce_min_segment(const std::vector<int>& boundaries,
+                                     const Eigen::MatrixXd& signal, int min_frames) {
+  std::vector<Candidate> candidates;
+  for (const int b : boundaries) candidates.push_back({b, {b, b}});
+  std::vector<int> kept;
+  for (const Candidate& c : enforce_min_segment(std::move(candidates), signal, min_frames))
+    kept.push_back(c.frame);
+  return kept;
 }
 
 std::vector<Candidate> coarse_segment(const Eigen::VectorXd& normalised,

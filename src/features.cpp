@@ -5,14 +5,22 @@
 
 namespace mocapseg {
 
+std::string other_side(std::string_view bone) {
+  std::string name(bone);
+  if (!name.empty() && (name[0] == 'l' || name[0] == 'r')) name[0] = name[0] == 'l' ? 'r' : 'l';
+  return name;
+}
+
 FeatureExtractor::FeatureExtractor(const Skeleton& skeleton) {
-  const auto ends = [&](std::string_view name) {
+  const auto ends = [&](std::string_view name, bool across) {
     const int bone = skeleton.index_of(name);
-    return BoneEnds{skeleton.bones[static_cast<std::size_t>(bone)].parent, bone};
+    return BoneEnds{across ? skeleton.index_of(other_side(name))
+                           : skeleton.bones[static_cast<std::size_t>(bone)].parent,
+                    bone};
   };
   for (std::size_t i = 0; i < kFeatureDims; ++i) {
-    first_[i] = ends(kAnglePairs[i].first);
-    second_[i] = ends(kAnglePairs[i].second);
+    first_[i] = ends(kAnglePairs[i].first, kAnglePairs[i].across);
+    second_[i] = ends(kAnglePairs[i].second, kAnglePairs[i].across);
     distance_joint_[i] = skeleton.index_of(kDistanceBones[i]);
   }
 }
@@ -30,6 +38,12 @@ void FeatureExtractor::compute(const JointPositions& positions, FeatureRow& angl
     angles[i] = std::atan2(a.cross(b).norm(), a.dot(b));
     distances[i] = (positions.col(distance_joint_[k]) - positions.col(0)).norm();
   }
+}
+
+Eigen::MatrixXd poses_of(const TakeFeatures& features) {
+  Eigen::MatrixXd poses(features.frames(), 2 * kFeatureDims);
+  poses << features.angles, features.distances;
+  return poses;
 }
 
 Eigen::MatrixXd compute_rotations(const Skeleton& skeleton, const Motion& motion) {

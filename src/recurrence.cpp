@@ -9,16 +9,10 @@ namespace mocapseg {
 
 namespace {
 
-/// "lhumerus" -> "rhumerus" and back; names without a side ("lowerback") come back unmatched.
-std::string other_side(std::string_view bone) {
-  std::string name(bone);
-  if (!name.empty() && (name[0] == 'l' || name[0] == 'r')) name[0] = name[0] == 'l' ? 'r' : 'l';
-  return name;
-}
-
 /// Where each of the 24 pose dimensions goes in the left-right mirrored pose, read off the
-/// feature tables' bone names (so it follows them if they change): a feature whose bones have no
-/// counterpart on the other side (the spine's, the torso twist) is its own mirror.
+/// feature tables' bone names (so it follows them if they change): a feature with no counterpart
+/// on the other side (the spine's flexion, the torso twist between the hip and shoulder lines) is
+/// its own mirror.
 std::array<int, 2 * kFeatureDims> mirror_permutation() {
   std::array<int, 2 * kFeatureDims> permutation{};
   for (std::size_t i = 0; i < kFeatureDims; ++i) {

@@ -118,17 +118,6 @@ std::string score_label(Method method) {
 
 namespace {
 
-/// Pairing the two feature sets' boundaries can leave segments shorter than min_segment (a change
-/// each set places differently): they merge like the per-CCF ones, judged on both CCFs' mean level.
-std::vector<int> merge_short_segments(const Segmentation& result, int min_segment) {
-  std::vector<Candidate> candidates;
-  for (int b : result.boundaries) candidates.push_back({b, {b, b}});
-  const Eigen::VectorXd level = (result.angle_ccf.normalised + result.distance_ccf.normalised) / 2;
-  std::vector<int> kept;
-  for (const Candidate& c : enforce_min_segment(std::move(candidates), level, min_segment))
-    kept.push_back(c.frame);
-  return kept;
-}
 
 Segmentation segment_barbic(const TakeFeatures& features, const SegmenterParams& params) {
   Segmentation result;
@@ -166,13 +155,24 @@ Segmentation detect_changes(const TakeFeatures& features, const SegmenterParams&
   return result;
 }
 
+Eigen::MatrixXd short_segment_signal(Method method, const TakeFeatures& features,
+                                     const Eigen::VectorXd& ccf_level) {
+  return method == Method::paper ? Eigen::MatrixXd(ccf_level) : poses_of(features);
+}
+
 Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params) {
   if (params.method == Method::pca || params.method == Method::ppca)
     return segment_barbic(features, params);
   Segmentation result = detect_changes(features, params);
   result.boundaries = refine_boundaries(features, result.regions, params.refine);
   std::sort(result.boundaries.begin(), result.boundaries.end());
-  result.boundaries = merge_short_segments(result, params.coarse.min_segment);
+  // Refinement can leave segments shorter than min_segment (pairing, or two boundaries placed
+  // close): they merge like the per-CCF ones.
+  result.boundaries = enforce_min_segment(
+      result.boundaries,
+      short_segment_signal(params.method, features,
+                           (result.angle_ccf.normalised + result.distance_ccf.normalised) / 2),
+      params.coarse.min_segment);
   if (params.verify.min_novelty > 0) {
     const Eigen::VectorXd novelty = params.method == Method::recurrence
                                         ? result.score

@@ -448,13 +448,10 @@ std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& 
     const auto at = static_cast<std::size_t>(t);
     level[t] = 0.5 * (angle.at_absolute(at) + distance.at_absolute(at));
   }
-  std::vector<Candidate> candidates;
-  for (const int b : held) candidates.push_back({b, {b, b}});
-  std::vector<int> kept;
-  for (const Candidate& c :
-       enforce_min_segment(std::move(candidates), level, params_.segmenter.coarse.min_segment))
-    kept.push_back(c.frame);
-  return kept;
+  return enforce_min_segment(
+      held,
+      short_segment_signal(params_.segmenter.method, history_rows({0, frames_ - 1}), level),
+      params_.segmenter.coarse.min_segment);
 }
 
 std::vector<int> StreamingSegmenter::keep_new_poses(const std::vector<int>& held,

@@ -278,6 +278,36 @@ TEST(Features, HandBuiltElbows) {
   }
 }
 
+// The torso twist is the angle between the hip line and the shoulder line, so it is the same for
+// a twist to the left and to the right: a pose and its mirror image have the same features, up to
+// swapping left and right (what the recurrence detector's mirror relies on).
+TEST(Features, TorsoTwistIsTheSameTurnedLeftOrRight) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton& skeleton = skeleton13();
+  const mocapseg::FeatureExtractor extractor(skeleton);
+  constexpr int kTwist = 11;
+  ASSERT_TRUE(mocapseg::kAnglePairs[kTwist].across);
+  const int left_hip = bone(skeleton, "lhipjoint"), right_hip = bone(skeleton, "rhipjoint"),
+            left_shoulder = bone(skeleton, "lclavicle"),
+            right_shoulder = bone(skeleton, "rclavicle");
+  const auto twist_of = [&](double turn) {
+    // Hips 0.1 m either side of the root along x (left at +x); shoulders 0.2 m either side of
+    // the neck, 0.5 m up, turned by `turn` about the vertical y.
+    const auto joints = static_cast<Eigen::Index>(skeleton.bones.size());
+    JointPositions positions = JointPositions::Zero(3, joints);
+    positions.col(left_hip) = Vector3d(0.1, 0, 0);
+    positions.col(right_hip) = Vector3d(-0.1, 0, 0);
+    positions.col(left_shoulder) = Vector3d(0.2 * std::cos(turn), 0.5, 0.2 * std::sin(turn));
+    positions.col(right_shoulder) = -positions.col(left_shoulder) + Vector3d(0, 1, 0);
+    mocapseg::FeatureRow angles, distances;
+    extractor.compute(positions, angles, distances);
+    return angles[kTwist];
+  };
+  EXPECT_NEAR(twist_of(0.0), 0.0, 1e-12);
+  EXPECT_NEAR(twist_of(0.4), 0.4, 1e-12);
+  EXPECT_NEAR(twist_of(-0.4), 0.4, 1e-12);
+}
+
 TEST(Features, ElbowThroughKinematics) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton& skeleton = skeleton13();

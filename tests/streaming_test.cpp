@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -231,8 +232,8 @@ TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
 
 // With the defaults (the recurrence detector, the nearest-pose split over 2 s of each side),
 // offline is the stream run to its end: the same segments, to the frame; with the divergence
-// detector too. On 14_14 the twist's recurrence cuts come 250-300 frames apart, so three are
-// refined before the next is found and then revised (by 1 to 14 frames).
+// detector too. On 14_14 the twist's recurrence cuts come 250-300 frames apart, so two are
+// refined before the next is found and then revised.
 TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   for (const auto& [asf, amc] : {std::pair{"cmu/13.asf", "cmu/13_30.amc"},
@@ -255,28 +256,32 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
       if (method != Method::recurrence) continue;
       const auto revised = std::count_if(refined_events.begin(), refined_events.end(),
                                          [](const auto& id_count) { return id_count.second > 1; });
-      EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 3 : 0) << amc;
+      EXPECT_EQ(revised, std::string(amc) == "cmu/14_14.amc" ? 2 : 0) << amc;
     }
   }
 }
 
 // The stream refines a recurrence peak once it is confirmed (1 s), before it is final (1.5 s): a
-// higher score in between supersedes it. With a 5 s window A, 13_30's twist has such a ramp (a
-// peak at frame 567, the ramp's top at 744): the stream refines the first, retracts it when the
-// second comes, and ends, whatever the confirmation, with the offline segmentation.
-TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheStreamEndsAsOffline) {
+// higher score in between supersedes it. With a 5 s window A and a 2.5 s minimum segment, 14_14's
+// arm circles end in such a ramp (a peak refined at 3595, a higher one at 3856): the stream
+// refines the first, retracts it when the second comes, and ends the same whatever the
+// confirmation. (There it does not end as offline: offline keeps a cut inside the arm circles that
+// the stream's verification on 2 s either side retracted; README, Streaming.)
+TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheConfirmation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[0]);  // 13_30
+  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
   StreamParams params;
   params.segmenter.recurrence.before = 600;
-  const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
+  params.segmenter.coarse.min_segment = 300;
+  std::optional<std::vector<int>> first_end;
   for (const int confirmation : {0, 60, 120}) {
     params.segmenter.recurrence.confirmation = confirmation;
     StreamingSegmenter segmenter(skeleton, params);
     const Retractions retractions =
         count_retractions(stream_take(skeleton, motion, segmenter), motion.frames());
-    EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries)
-        << "confirmation " << confirmation;
+    const std::vector<int> end = boundaries_from_segments(segmenter.segments());
+    if (!first_end) first_end = end;
+    EXPECT_EQ(end, *first_end) << "confirmation " << confirmation;
     // Symmetric confirmation (0: when final) never refines a peak that is then superseded.
     EXPECT_EQ(retractions.after_refining > 0, confirmation > 0) << "confirmation " << confirmation;
   }

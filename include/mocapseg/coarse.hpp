@@ -102,10 +102,15 @@ class CutMerger {
                                                   const CoarseParams& params);
 
 /// Merges away segments shorter than min_frames: the shortest first, into the neighbour whose
-/// mean of `signal` is closer. Used by every detector.
+/// mean of `signal` is closer. `signal` has a row per frame: one column (a CCF level) or several
+/// (a pose; the distance between means is Euclidean). Used by every detector.
 [[nodiscard]] std::vector<Candidate> enforce_min_segment(std::vector<Candidate> candidates,
-                                                         const Eigen::VectorXd& signal,
+                                                         const Eigen::MatrixXd& signal,
                                                          int min_frames);
+
+/// The same for refined boundaries (first frames of segments, ascending), which have no windows.
+[[nodiscard]] std::vector<int> enforce_min_segment(const std::vector<int>& boundaries,
+                                                   const Eigen::MatrixXd& signal, int min_frames);
 
 /// Steps 1-5 on one normalised CCF.
 [[nodiscard]] std::vector<Candidate> coarse_segment(const Eigen::VectorXd& normalised,

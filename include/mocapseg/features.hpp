@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <string>
 #include <string_view>
 
 #include "mocapseg/acclaim.hpp"
@@ -21,11 +22,20 @@ struct BonePair {
   std::string_view first;
   std::string_view second;
   std::string_view meaning;
+  /// Each vector runs across the body, from the other side's counterpart of the bone to the
+  /// bone (end to end), instead of along the bone: a line through both hips or both shoulders.
+  bool across = false;
 };
 
 /// The 12 angle features. The paper's figure listing them is missing; these are the joints that
 /// carry whole-body behaviour (decision, METHOD.md 1): each angle is between the two bones'
-/// vectors (proximal end to distal end), in [0, pi].
+/// vectors (proximal end to distal end), in [0, pi]. The torso twist is the one angle between
+/// lines across the body, the hip line and the shoulder line: it is the same for a twist to the
+/// left and to the right, as every other feature is for a pose and its mirror image (each has a
+/// left and a right counterpart, or lies on the body's midline). Until 2026-12-18 it was the
+/// angle between the left hip and left clavicle bones, which a twist to the left opens and one
+/// to the right closes: a left-right mirrored behaviour (14_14's twist turns both ways) then
+/// read as a different one.
 inline constexpr std::array<BonePair, kFeatureDims> kAnglePairs = {{
     {"lhumerus", "lradius", "left elbow flexion"},
     {"rhumerus", "rradius", "right elbow flexion"},
@@ -38,7 +48,7 @@ inline constexpr std::array<BonePair, kFeatureDims> kAnglePairs = {{
     {"ltibia", "lfoot", "left ankle"},
     {"rtibia", "rfoot", "right ankle"},
     {"lowerback", "upperneck", "spine flexion (pelvis to neck)"},
-    {"lhipjoint", "lclavicle", "torso twist (pelvis vs shoulder girdle)"},
+    {"lhipjoint", "lclavicle", "torso twist (hip line vs shoulder line)", true},
 }};
 
 /// Table 1: distance from the root to the distal end of each bone (decision, METHOD.md 1: a bone
@@ -58,6 +68,10 @@ inline constexpr std::array<std::string_view, 14> kRotationBones = {
     "rradius",   "lfemur",    "ltibia",  "lfoot",     "rfemur",   "rtibia",  "rfoot"};
 inline constexpr int kRotationDims = 4 * static_cast<int>(kRotationBones.size());
 
+/// The bone's counterpart on the other side of the body ("lhumerus" -> "rhumerus" and back);
+/// a name without a side ("lowerback") comes back as it is.
+[[nodiscard]] std::string other_side(std::string_view bone);
+
 /// Resolves the tables against one skeleton, then computes both feature rows of a pose without
 /// allocating. Throws std::out_of_range when the skeleton lacks a named bone.
 class FeatureExtractor {
@@ -69,7 +83,7 @@ class FeatureExtractor {
 
  private:
   struct BoneEnds {
-    int proximal;  // parent's column
+    int proximal;  // parent's column (across: the other side's bone)
     int distal;    // the bone's own column
   };
   std::array<BoneEnds, kFeatureDims> first_{}, second_{};
@@ -93,6 +107,10 @@ struct TakeFeatures {
 /// previous frame's (the first frame's has w >= 0), so a bone's path through R^4 has no jumps
 /// that PCA would read as motion. Throws std::out_of_range when the skeleton lacks a bone.
 [[nodiscard]] Eigen::MatrixXd compute_rotations(const Skeleton& skeleton, const Motion& motion);
+
+/// Both feature sets side by side, a frame a row (angles in radians, then distances in metres):
+/// the pose the scale-free detectors compare.
+[[nodiscard]] Eigen::MatrixXd poses_of(const TakeFeatures& features);
 
 /// Angles, distances and (when the skeleton has every kRotationBones bone) rotations of every
 /// frame.

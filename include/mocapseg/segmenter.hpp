@@ -79,6 +79,14 @@ struct Segmentation {
   std::vector<Interval> segments;
 };
 
+/// What a segment shorter than min_segment after refinement is compared by, to merge it into the
+/// nearer neighbour (enforce_min_segment). The paper's detector: both CCFs' mean level
+/// (`ccf_level`, their [0, 180] values averaged), as its coarse segmentation does. The scale-free
+/// detectors: the mean pose (poses_of), which needs no step over the whole take, so that the
+/// stream, whose CCF levels are its own window's, makes the offline choice.
+[[nodiscard]] Eigen::MatrixXd short_segment_signal(Method method, const TakeFeatures& features,
+                                                   const Eigen::VectorXd& ccf_level);
+
 /// Methods pca and ppca fill only frames, boundaries and segments, from features.rotations.
 
 [[nodiscard]] Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params);

@@ -217,7 +217,7 @@ class StreamingSegmenter {
   void set_refined(Change& change, int frame);
   void reverify_all();
   /// Of boundaries `held` (relative to the first frame), those the offline minimum segment
-  /// keeps: a shorter segment merges into the neighbour of closer mean CCF level.
+  /// keeps: a shorter segment merges into the nearer neighbour (short_segment_signal).
   [[nodiscard]] std::vector<int> keep_long_segments(const std::vector<int>& held) const;
   /// Of boundaries `held` (relative to frame `oldest`), those the recurrence test keeps.
   [[nodiscard]] std::vector<int> keep_new_poses(const std::vector<int>& held, int oldest) const;
