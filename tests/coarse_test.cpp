@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "mocapseg/ccf.hpp"
 
@@ -94,6 +95,19 @@ TEST(MinSegment, ShortSegmentMergesIntoCloserNeighbour) {
   const auto kept = enforce_min_segment({{400, {400, 400}}, {450, {450, 450}}}, level, 120);
   ASSERT_EQ(kept.size(), 1u);
   EXPECT_EQ(kept[0].frame, 400);
+}
+
+// A pose has many dimensions: the nearer neighbour is the nearer in all of them at once (the
+// scale-free detectors' rule after refinement). Here the short segment is nearer the left one
+// in the first dimension alone, and nearer the right one in both; boundaries come as frames.
+TEST(MinSegment, ShortSegmentMergesIntoTheNeighbourOfNearerMeanPose) {
+  Eigen::MatrixXd pose(1000, 2);
+  pose.topRows(400).rowwise() = Eigen::RowVector2d(0.0, 0.0);
+  pose.middleRows(400, 50).rowwise() = Eigen::RowVector2d(0.4, 1.0);  // short
+  pose.bottomRows(550).rowwise() = Eigen::RowVector2d(1.0, 1.0);
+  EXPECT_EQ(enforce_min_segment(std::vector<int>{400, 450}, pose, 120), std::vector<int>{400});
+  EXPECT_EQ(enforce_min_segment(std::vector<int>{400, 450}, pose.leftCols(1), 120),
+            std::vector<int>{450});
 }
 
 TEST(MinSegment, EdgeSegmentsMergeInward) {
