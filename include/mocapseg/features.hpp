@@ -68,8 +68,9 @@ inline constexpr std::array<std::string_view, 14> kRotationBones = {
     "rradius",   "lfemur",    "ltibia",  "lfoot",     "rfemur",   "rtibia",  "rfoot"};
 inline constexpr int kRotationDims = 4 * static_cast<int>(kRotationBones.size());
 
-/// The bone's counterpart on the other side of the body ("lhumerus" -> "rhumerus" and back);
-/// a name without a side ("lowerback") comes back as it is.
+/// The name with its side letter swapped: a limb bone's counterpart on the other side of the body
+/// ("lhumerus" -> "rhumerus" and back). A midline name becomes no bone's name ("lowerback" ->
+/// "rowerback"), so a feature on the midline finds no mirror counterpart: it is its own.
 [[nodiscard]] std::string other_side(std::string_view bone);
 
 /// Resolves the tables against one skeleton, then computes both feature rows of a pose without
