@@ -16,8 +16,12 @@ struct VerifyParams {
   /// Symmetric divergence (nats per frame, summed over both feature sets) below which two
   /// neighbouring segments merge; 0 disables the step. A divergence is invariant to the units and
   /// scale of the features, so one value means the same on every take. On the labelled takes any
-  /// value from 1000 to 2000 keeps and drops the same boundaries; 1500, their middle, is also
-  /// the one that loses no true change of 86_01 under other windows (docs/open-points.md).
+  /// value from 800 to 1500 keeps and drops the same boundaries with the default windows; at 2000
+  /// 86_01 loses some, and with a 2 s window B it loses most already at 1500. The estimate is
+  /// noisy: moving 86_01's walk-to-kick boundary by up to 3 frames (which 4-frame samples see)
+  /// moves its value between 940 and 1950, the false cut that merges (14_14's, in the arm
+  /// circles) between 630 and 760. 1500 is nearer the true changes than the false ones; the
+  /// spliced takes favour it over 1000 by three false cuts (README, docs/open-points.md).
   double min_divergence = 1500;
   /// The GMMs fit and score every this many frames of each segment (30 Hz at 120 fps, the
   /// recurrence detector's pose rate). Neighbouring frames hold nearly the same pose; fitting on
