@@ -165,16 +165,17 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
     if (const auto score = divergence_.push(angles_row_, distances_row_))
       divergence_curve_.add(*score, [this](double value) { on_detector_score(value); });
   }
-  // Every detector runs the CCF channels: their levels decide which side a too-short segment
-  // merges into (offline does the same); only the paper's detector takes their cuts.
-  add_cuts(angle_channel_.push(angles_row_), distance_channel_.push(distances_row_));
+  // Only the paper's detector runs the CCF channels (its cuts; its levels for the minimum
+  // segment): the scale-free ones compare mean poses there instead (short_segment_signal).
+  if (!uses_score_peaks(params_))
+    add_cuts(angle_channel_.push(angles_row_), distance_channel_.push(distances_row_));
   refine_ready(false);
   return events_;
 }
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   events_.clear();
-  add_cuts(angle_channel_.finish(), distance_channel_.finish());
+  if (!uses_score_peaks(params_)) add_cuts(angle_channel_.finish(), distance_channel_.finish());
   if (needs_recurrence_score(params_)) {
     const auto append = [this](double value) { on_recurrence_score(value); };
     for (const auto& score : recurrence_.finish()) novelty_curve_.add(score, append);
@@ -203,7 +204,6 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
 
 void StreamingSegmenter::add_cuts(const std::optional<Candidate>& angle,
                                   const std::optional<Candidate>& distance) {
-  if (uses_score_peaks(params_)) return;
   if (angle) add_candidate(*angle, true);
   if (distance) add_candidate(*distance, false);
 }
@@ -440,13 +440,17 @@ void StreamingSegmenter::reverify_all() {
 }
 
 std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& held) const {
-  // After finish() both channels hold a normalised value for every frame held.
-  const RingBuffer<double>& angle = angle_channel_.normalised();
-  const RingBuffer<double>& distance = distance_channel_.normalised();
-  Eigen::VectorXd level(frames_);
-  for (int t = 0; t < frames_; ++t) {
-    const auto at = static_cast<std::size_t>(t);
-    level[t] = 0.5 * (angle.at_absolute(at) + distance.at_absolute(at));
+  // The paper's detector: after finish() both channels hold a normalised value for every frame
+  // held. The scale-free detectors do not run them and need no level.
+  Eigen::VectorXd level;
+  if (!uses_score_peaks(params_)) {
+    const RingBuffer<double>& angle = angle_channel_.normalised();
+    const RingBuffer<double>& distance = distance_channel_.normalised();
+    level.resize(frames_);
+    for (int t = 0; t < frames_; ++t) {
+      const auto at = static_cast<std::size_t>(t);
+      level[t] = 0.5 * (angle.at_absolute(at) + distance.at_absolute(at));
+    }
   }
   return enforce_min_segment(
       held,

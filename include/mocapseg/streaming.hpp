@@ -235,7 +235,7 @@ class StreamingSegmenter {
   int repaired_frames_ = 0;
   FeatureRow angles_row_, distances_row_;
   RingBuffer<FeatureRow> angle_history_, distance_history_;
-  FeatureChannel angle_channel_, distance_channel_;
+  FeatureChannel angle_channel_, distance_channel_;  // the paper's detector's only
   // The recurrence score per frame, for the unit-free boundary test (VerifyParams::min_novelty);
   // it lags the newest frame by the detector's look-ahead.
   RecurrenceDetector recurrence_;
