@@ -425,10 +425,11 @@ void StreamingSegmenter::reverify_all() {
   if (held.empty()) return;
   // The offline order: minimum segment, recurrence test, GMM merge. The minimum needs the whole
   // take (a segment's length before the frames held is unknown).
-  if (oldest == 0) held = keep_long_segments(held);
+  const TakeFeatures rows = history_rows({oldest, frames_ - 1});
+  if (oldest == 0) held = keep_long_segments(held, rows);
   if (params_.segmenter.verify.min_novelty > 0) held = keep_new_poses(held, oldest);
-  const std::vector<int> kept = merge_similar_segments(history_rows({oldest, frames_ - 1}), held,
-                                                       params_.segmenter.verify, stream_gmm());
+  const std::vector<int> kept =
+      merge_similar_segments(rows, held, params_.segmenter.verify, stream_gmm());
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& c = changes_[k];
     if (!c.refined || c.frame <= oldest) continue;
@@ -439,7 +440,8 @@ void StreamingSegmenter::reverify_all() {
   }
 }
 
-std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& held) const {
+std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& held,
+                                                        const TakeFeatures& take) const {
   // The paper's detector: after finish() both channels hold a normalised value for every frame
   // held. The scale-free detectors do not run them and need no level.
   Eigen::VectorXd level;
@@ -454,7 +456,7 @@ std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& 
   }
   return enforce_min_segment(
       held,
-      short_segment_signal(params_.segmenter.method, history_rows({0, frames_ - 1}), level),
+      short_segment_signal(params_.segmenter.method, take, level),
       params_.segmenter.coarse.min_segment);
 }
 

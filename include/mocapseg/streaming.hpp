@@ -217,8 +217,10 @@ class StreamingSegmenter {
   void set_refined(Change& change, int frame);
   void reverify_all();
   /// Of boundaries `held` (relative to the first frame), those the offline minimum segment
-  /// keeps: a shorter segment merges into the nearer neighbour (short_segment_signal).
-  [[nodiscard]] std::vector<int> keep_long_segments(const std::vector<int>& held) const;
+  /// keeps: a shorter segment merges into the nearer neighbour (short_segment_signal). `take` is
+  /// the whole take's features (when the history holds it all).
+  [[nodiscard]] std::vector<int> keep_long_segments(const std::vector<int>& held,
+                                                    const TakeFeatures& take) const;
   /// Of boundaries `held` (relative to frame `oldest`), those the recurrence test keeps.
   [[nodiscard]] std::vector<int> keep_new_poses(const std::vector<int>& held, int oldest) const;
   void retract_near_end();
