@@ -118,7 +118,6 @@ std::string score_label(Method method) {
 
 namespace {
 
-
 Segmentation segment_barbic(const TakeFeatures& features, const SegmenterParams& params) {
   Segmentation result;
   result.frames = features.frames();

@@ -454,10 +454,8 @@ std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& 
       level[t] = 0.5 * (angle.at_absolute(at) + distance.at_absolute(at));
     }
   }
-  return enforce_min_segment(
-      held,
-      short_segment_signal(params_.segmenter.method, take, level),
-      params_.segmenter.coarse.min_segment);
+  return enforce_min_segment(held, short_segment_signal(params_.segmenter.method, take, level),
+                             params_.segmenter.coarse.min_segment);
 }
 
 std::vector<int> StreamingSegmenter::keep_new_poses(const std::vector<int>& held,
