@@ -170,6 +170,11 @@ int refine_one(const Interval& pending, const PendingLikelihoods& likelihoods, R
   return provisional;
 }
 
+Interval refinement_neighbourhood(const Regions& regions, std::size_t k, int context) {
+  return {training_rows(regions.confidence[k], true, context).start,
+          training_rows(regions.confidence[k + 1], false, context).end};
+}
+
 std::vector<int> refine_boundaries(const TakeFeatures& features, const Regions& regions,
                                    const RefineParams& params) {
   std::vector<int> boundaries;

@@ -163,7 +163,11 @@ Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& p
   if (params.method == Method::pca || params.method == Method::ppca)
     return segment_barbic(features, params);
   Segmentation result = detect_changes(features, params);
-  result.boundaries = refine_boundaries(features, result.regions, params.refine);
+  // Each boundary is verified on the frames that refined it, as the stream does when it refines
+  // it, before the steps that see whole segments.
+  result.boundaries = keep_distinct_neighbourhoods(
+      features, result.regions, refine_boundaries(features, result.regions, params.refine),
+      params.refine.context, params.verify, params.refine.gmm);
   std::sort(result.boundaries.begin(), result.boundaries.end());
   // Refinement can leave segments shorter than min_segment (pairing, or two boundaries placed
   // close): they merge like the per-CCF ones.

@@ -19,8 +19,6 @@ nlohmann::json to_json(const StreamParams& p) {
   json["history"] = p.history;
   json["stable_frames"] = p.stable_frames;
   json["min_side"] = p.min_side;
-  json["context"] = p.context;
-  json["stream_gmm_iterations"] = p.gmm_iterations;
   json["refine_delay"] = p.refine_delay;
   return json;
 }
@@ -28,7 +26,7 @@ nlohmann::json to_json(const StreamParams& p) {
 StreamParams at_frame_rate(StreamParams p, double fps) {
   p.segmenter = at_frame_rate(p.segmenter, fps);
   for (int* frames : {&p.ppca_window, &p.normalise_window, &p.resolve_every, &p.stable_frames,
-                      &p.min_side, &p.context, &p.refine_delay})
+                      &p.min_side, &p.refine_delay})
     *frames = frames_at_rate(*frames, fps);
   return p;
 }
@@ -114,6 +112,10 @@ const StreamParams& streamable(const StreamParams& params) {
   if (method == Method::pca || method == Method::ppca)
     throw std::invalid_argument("streaming: method '" + to_string(method) +
                                 "' has no streaming form (paper, recurrence or divergence)");
+  // The stream holds a bounded history: refinement must model a bounded neighbourhood.
+  if (params.segmenter.refine.context <= 0)
+    throw std::invalid_argument("streaming: refinement needs a bounded context (--gmm-context "
+                                "above 0), got " + std::to_string(params.segmenter.refine.context));
   return params;
 }
 
@@ -304,8 +306,8 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
     // Peaks come in frame order, at least min_segment apart: a new one is the last change.
     changes_.push_back(new_change());
     open_peak_id_ = changes_.back().id;
-  } else if (open == changes_.end() || open->refined || open->job.valid()) {
-    return;  // retracted, or decided once confirmed: nothing moves it
+  } else if (open == changes_.end() || open->refined || open->unverified || open->job.valid()) {
+    return;  // retracted, or decided (or deciding) once confirmed: nothing moves it
   }
   Change& change = update.fresh ? changes_.back() : *open;
   // One score over both feature sets: the peak stands for both (its pending region is its
@@ -351,6 +353,10 @@ void StreamingSegmenter::refine_ready(bool at_end) {
       revise_if_bounded(k);
       continue;
     }
+    if (change.unverified) {
+      if (decide_unverified(k, at_end)) --k;
+      continue;
+    }
     const int left_length = change.pending.frames.start - confidence_start_before(k);
     const int right_end = last ? now : changes_[k + 1].pending.frames.start - 1;
     const int right_length = right_end - change.pending.frames.end;
@@ -358,8 +364,8 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     // L frames there would wait for ever (two changes closer than 2 L + their pending regions).
     const bool left_ready = left_length >= params_.min_side || k == 0 || settled(changes_[k - 1]);
     // The right side also waits for all `context` frames that refinement models, as offline.
-    const bool right_ready = right_length >= std::max(params_.min_side, params_.context) ||
-                             (!last && settled(changes_[k + 1]));
+    const int right_needed = std::max(params_.min_side, params_.segmenter.refine.context);
+    const bool right_ready = right_length >= right_needed || (!last && settled(changes_[k + 1]));
     const bool stable = settled(change) && left_ready && right_ready;
     if (!stable && !at_end) continue;
     refine(change, right_end);
@@ -367,13 +373,52 @@ void StreamingSegmenter::refine_ready(bool at_end) {
   apply_refinements(at_end);
 }
 
+std::optional<int> StreamingSegmenter::right_bound(std::size_t index) const {
+  if (index + 1 >= changes_.size() || !settled(changes_[index + 1])) return std::nullopt;
+  return changes_[index + 1].pending.frames.start - 1;
+}
+
 void StreamingSegmenter::revise_if_bounded(std::size_t index) {
   // Refined before the next change was found, the boundary's right side may have modelled
   // frames of that change's pending region, which bounds offline's: refine it again on the
   // frames offline's refinement models.
-  if (index + 1 >= changes_.size() || !settled(changes_[index + 1])) return;
-  const int bound = changes_[index + 1].pending.frames.start - 1;
-  if (changes_[index].right_modelled > bound) refine(changes_[index], bound);
+  const std::optional<int> bound = right_bound(index);
+  if (bound && changes_[index].right_modelled > *bound) refine(changes_[index], *bound);
+}
+
+bool StreamingSegmenter::decide_unverified(std::size_t index, bool at_end) {
+  Change& change = changes_[index];
+  if (const std::optional<int> bound = right_bound(index)) {
+    if (change.right_modelled > *bound) {  // the side offline models is shorter: try it
+      change.unverified = false;
+      refine(change, *bound);
+      return false;
+    }
+  } else if (!at_end && right_side_may_shrink(index)) {
+    return false;
+  }
+  retract_unverified(index);
+  return true;
+}
+
+bool StreamingSegmenter::right_side_may_shrink(std::size_t index) const {
+  // The paper's cuts come from extrema that smoothing and hysteresis report late, and pairing
+  // can move a region back: its retractions stay immediate.
+  if (!uses_score_peaks(params_)) return false;
+  if (index + 1 < changes_.size()) return true;  // the next change is not settled yet
+  // A peak is found at the frame being pushed: none to come has its window start earlier.
+  return peaks_.frames() - peaks_.reach_before() <= changes_[index].right_modelled;
+}
+
+void StreamingSegmenter::retract_unverified(std::size_t index) {
+  const Change& change = changes_[index];
+  emit(EventType::retracted, change, change.position());
+  const int floor = change.pending.frames.end + 1;
+  if (index + 1 < changes_.size())
+    changes_[index + 1].left_floor = std::max(changes_[index + 1].left_floor, floor);
+  else
+    next_left_floor_ = floor;
+  changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(index));
 }
 
 void StreamingSegmenter::apply_refinements(bool all) {
@@ -384,13 +429,12 @@ void StreamingSegmenter::apply_refinements(bool all) {
     const std::optional<int> outcome = change.job.get();
     change.job = {};
     ++refinements_decided_;
-    if (!outcome) {  // retracted: its pending region still bounds the next change's left side
-      emit(EventType::retracted, change, change.position());
-      const int floor = change.pending.frames.end + 1;
-      if (k + 1 < changes_.size()) changes_[k + 1].left_floor = std::max(changes_[k + 1].left_floor, floor);
-      else next_left_floor_ = floor;
-      changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
-      --k;
+    if (!outcome) {
+      // Failed on a side that a change to come may still bound: offline verifies on the
+      // bounded side, so the decision waits for it (refine_ready).
+      change.unverified = true;
+      if (decide_unverified(k, all)) --k;
+      else if (all && change.job.valid()) --k;  // refined again on the bounded side: apply it too
       continue;
     }
     set_refined(change, *outcome);
@@ -429,7 +473,7 @@ void StreamingSegmenter::reverify_all() {
   if (oldest == 0) held = keep_long_segments(held, rows);
   if (params_.segmenter.verify.min_novelty > 0) held = keep_new_poses(held, oldest);
   const std::vector<int> kept =
-      merge_similar_segments(rows, held, params_.segmenter.verify, stream_gmm());
+      merge_similar_segments(rows, held, params_.segmenter.verify, params_.segmenter.refine.gmm);
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& c = changes_[k];
     if (!c.refined || c.frame <= oldest) continue;
@@ -491,8 +535,9 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   const int oldest = static_cast<int>(angle_history_.first_absolute());
   const Interval pending = change.pending.frames;
   // Bounded neighbourhood: the GMM fits cost what `context` frames cost, however long a segment.
-  const Interval span{std::max({confidence_start_before(index), oldest, pending.start - params_.context}),
-                      std::min(right_end, pending.end + params_.context)};
+  const int context = params_.segmenter.refine.context;
+  const Interval span{std::max({confidence_start_before(index), oldest, pending.start - context}),
+                      std::min(right_end, pending.end + context)};
   change.right_modelled = span.end;
   if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {
     set_refined(change, change.pending.provisional);  // too little on one side to model it
@@ -508,14 +553,14 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   local_pending.frames = {pending.start - span.start, pending.end - span.start};
   local_pending.provisional -= span.start;
   regions.pending = {local_pending};
-  RefineParams refine = params_.segmenter.refine;
-  refine.gmm = stream_gmm();
+  const RefineParams refine = params_.segmenter.refine;
   const VerifyParams verify = params_.segmenter.verify;
   const int offset = span.start;
   auto job = [local = std::move(local), regions = std::move(regions), refine, verify,
               offset]() -> std::optional<int> {
-    const std::vector<int> verified = merge_similar_segments(
-        local, refine_boundaries(local, regions, refine), verify, refine.gmm);
+    const std::vector<int> verified = keep_distinct_neighbourhoods(
+        local, regions, refine_boundaries(local, regions, refine), refine.context, verify,
+        refine.gmm);
     if (verified.empty()) return std::nullopt;
     return verified.front() + offset;
   };
@@ -524,12 +569,6 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
                    .share();
   change.due = frames_ - 1 + params_.refine_delay;
   ++refinements_started_;
-}
-
-GmmParams StreamingSegmenter::stream_gmm() const {
-  GmmParams gmm = params_.segmenter.refine.gmm;
-  gmm.max_iterations = params_.gmm_iterations;
-  return gmm;
 }
 
 void StreamingSegmenter::emit(EventType type, const Change& change, int frame) {

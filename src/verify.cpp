@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "mocapseg/refine.hpp"
+
 namespace mocapseg {
 
 namespace {
@@ -66,6 +68,26 @@ std::vector<int> merge_similar_segments(const TakeFeatures& features, std::vecto
     if (k < boundaries.size()) divergence[k] = divergence_at(k);
   }
   return boundaries;
+}
+
+std::vector<int> keep_distinct_neighbourhoods(const TakeFeatures& features,
+                                             const Regions& regions,
+                                             const std::vector<int>& refined, int context,
+                                             const VerifyParams& params, const GmmParams& gmm) {
+  if (refined.size() != regions.pending.size())
+    throw std::invalid_argument("keep_distinct_neighbourhoods: " + std::to_string(refined.size()) +
+                                " boundaries for " + std::to_string(regions.pending.size()) +
+                                " pending regions");
+  if (params.min_divergence <= 0) return refined;
+  std::vector<int> kept;
+  for (std::size_t k = 0; k < refined.size(); ++k) {
+    const Interval span = refinement_neighbourhood(regions, k, context);
+    const int b = refined[k];
+    if (segment_divergence(features, {span.start, b - 1}, {b, span.end}, gmm,
+                           params.sample_step) >= params.min_divergence)
+      kept.push_back(b);
+  }
+  return kept;
 }
 
 std::vector<int> keep_where_score_reaches(const Eigen::VectorXd& score,

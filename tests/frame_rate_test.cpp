@@ -56,11 +56,10 @@ TEST(AtFrameRate, ScalesEveryFrameCountAndNothingElse) {
   EXPECT_EQ(half.resolve_every, defaults.resolve_every / 2);
   EXPECT_EQ(half.stable_frames, defaults.stable_frames / 2);
   EXPECT_EQ(half.min_side, defaults.min_side / 2);
-  EXPECT_EQ(half.context, defaults.context / 2);
   EXPECT_EQ(half.refine_delay, defaults.refine_delay / 2);
   // Rate-free: thresholds, counts, capacities.
   EXPECT_EQ(half.history, defaults.history);
-  EXPECT_EQ(half.gmm_iterations, defaults.gmm_iterations);
+  EXPECT_EQ(s.refine.gmm.max_iterations, d.refine.gmm.max_iterations);
   EXPECT_DOUBLE_EQ(s.recurrence.threshold, d.recurrence.threshold);
   EXPECT_DOUBLE_EQ(s.verify.min_divergence, d.verify.min_divergence);
   EXPECT_DOUBLE_EQ(s.verify.min_novelty, d.verify.min_novelty);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <optional>
 #include <set>
 #include <utility>
 
@@ -15,22 +14,15 @@
 namespace mocapseg {
 namespace {
 
-/// Retractions before the end of the take: of boundaries refined first (a superseded peak) and
-/// of boundaries never refined (refinement's verification retracted them).
-struct Retractions {
-  int after_refining = 0;
-  int unrefined = 0;
-};
-
-Retractions count_retractions(const std::vector<BoundaryEvent>& events, int frames) {
+/// Retractions before the end of the take of boundaries refined first (a superseded peak).
+int retractions_after_refining(const std::vector<BoundaryEvent>& events, int frames) {
   std::set<int> refined;
-  Retractions counts;
+  int count = 0;
   for (const BoundaryEvent& e : events) {
     if (e.type == EventType::refined) refined.insert(e.id);
-    if (e.type != EventType::retracted || e.emitted_at >= frames - 1) continue;
-    ++(refined.count(e.id) ? counts.after_refining : counts.unrefined);
+    if (e.type == EventType::retracted && e.emitted_at < frames - 1 && refined.count(e.id)) ++count;
   }
-  return counts;
+  return count;
 }
 
 struct LoadedTake {
@@ -264,43 +256,42 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
 // The stream refines a recurrence peak once it is confirmed (1 s), before it is final (1.5 s): a
 // higher score in between supersedes it. With a 5 s window A and a 2.5 s minimum segment, 14_14's
 // arm circles end in such a ramp (a peak refined at 3595, a higher one at 3856): the stream
-// refines the first, retracts it when the second comes, and ends the same whatever the
-// confirmation. (There it does not end as offline: offline keeps a cut inside the arm circles that
-// the stream's verification on 2 s either side retracted; README, Streaming.)
+// refines the first, retracts it when the second comes, and ends as offline whatever the
+// confirmation.
 TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheConfirmation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
   StreamParams params;
   params.segmenter.recurrence.before = 600;
   params.segmenter.coarse.min_segment = 300;
-  std::optional<std::vector<int>> first_end;
+  const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
   for (const int confirmation : {0, 60, 120}) {
     params.segmenter.recurrence.confirmation = confirmation;
     StreamingSegmenter segmenter(skeleton, params);
-    const Retractions retractions =
-        count_retractions(stream_take(skeleton, motion, segmenter), motion.frames());
-    const std::vector<int> end = boundaries_from_segments(segmenter.segments());
-    if (!first_end) first_end = end;
-    EXPECT_EQ(end, *first_end) << "confirmation " << confirmation;
+    const int superseded =
+        retractions_after_refining(stream_take(skeleton, motion, segmenter), motion.frames());
+    EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries)
+        << "confirmation " << confirmation;
     // Symmetric confirmation (0: when final) never refines a peak that is then superseded.
-    EXPECT_EQ(retractions.after_refining > 0, confirmation > 0) << "confirmation " << confirmation;
+    EXPECT_EQ(superseded > 0, confirmation > 0) << "confirmation " << confirmation;
   }
 }
 
-// Offline refines every candidate between all candidates' pending regions, and only then merges;
-// so a boundary that the stream's refinement retracts still bounds the left side of the next one.
-// With a 2 s window B, 14_14 has such retractions just before the twist, whose first boundary
-// the stream put 13 frames off offline's while the next change's left side reached back past it.
-TEST(StreamingRecurrence, ABoundaryItsRefinementRetractsStillBoundsTheNextLeftSide) {
+// Offline verifies each boundary on the frames its refinement modelled, bounded by the next
+// change's pending region. The stream can refine a boundary before that change is found, on a
+// right side that reaches into it: a verification that fails there is decided again once that
+// side is final. With a 2.5 s window B, 14_14's arm circles have such a boundary (a false cut
+// near 2950, which offline keeps): the stream retracted it until 2026-12-18.
+TEST(StreamingRecurrence, AFailedVerificationIsDecidedOnTheSideOfflineModels) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
   StreamParams params;
-  params.segmenter.recurrence.after = 240;
+  params.segmenter.recurrence.after = 300;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
+  ASSERT_TRUE(std::any_of(offline.boundaries.begin(), offline.boundaries.end(),
+                          [](int b) { return b >= 2888 && b <= 2985; }));
   StreamingSegmenter segmenter(skeleton, params);
-  const Retractions retractions =
-      count_retractions(stream_take(skeleton, motion, segmenter), motion.frames());
-  EXPECT_GE(retractions.unrefined, 1);
+  (void)stream_take(skeleton, motion, segmenter);
   EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries);
 }
 
@@ -337,6 +328,13 @@ TEST(Streaming, MethodsWithoutAStreamingFormAreRefused) {
     params.segmenter.method = method;
     EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument) << to_string(method);
   }
+}
+
+// Offline's whole confidence regions (context 0, the paper's) are unbounded: a stream refuses them.
+TEST(Streaming, AnUnboundedRefinementContextIsRefused) {
+  StreamParams params;
+  params.segmenter.refine.context = 0;
+  EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument);
 }
 
 }  // namespace

@@ -58,5 +58,33 @@ TEST(SegmentDivergence, SamplesEveryStepthFrameSoThatARateChangeKeepsItsValue) {
   EXPECT_THROW((void)segment_divergence(f, a2, b, gmm, 0), std::invalid_argument);
 }
 
+TEST(KeepDistinctNeighbourhoods, DecidesEachBoundaryOnTheFramesRefinementModelled) {
+  // Behaviour A, then B from frame 1500 (a mean shift in three dimensions); one boundary refined
+  // inside A, one at the change.
+  const auto mean = [](int t, int d) { return (t >= 1500 && d < 3) ? 10.0 : 0.0; };
+  const TakeFeatures f = synthetic(3000, mean, [](int, int) { return 1.0; });
+  Regions regions;
+  regions.confidence = {{0, 699}, {801, 1449}, {1551, 2999}};
+  regions.pending = {{{700, 800}, 750, true, true}, {{1450, 1550}, 1500, true, true}};
+  const GmmParams gmm;
+  VerifyParams params;
+  params.min_divergence = 100;
+  const int context = 240;
+  // The frames modelled: the 240 of each confidence region nearest the pending region.
+  const double inside_a = segment_divergence(f, {460, 749}, {750, 1040}, gmm, params.sample_step);
+  const double at_change = segment_divergence(f, {1210, 1499}, {1500, 1790}, gmm, params.sample_step);
+  ASSERT_LT(inside_a, params.min_divergence);
+  ASSERT_GT(at_change, params.min_divergence);
+  EXPECT_EQ(keep_distinct_neighbourhoods(f, regions, {750, 1500}, context, params, gmm),
+            std::vector<int>({1500}));
+  // Whole segments would keep the first: alone, its right segment holds all of B.
+  EXPECT_EQ(merge_similar_segments(f, {750}, params, gmm), std::vector<int>({750}));
+  params.min_divergence = 0;  // disabled: every boundary stays
+  EXPECT_EQ(keep_distinct_neighbourhoods(f, regions, {750, 1500}, context, params, gmm),
+            std::vector<int>({750, 1500}));
+  EXPECT_THROW((void)keep_distinct_neighbourhoods(f, regions, {750}, context, params, gmm),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mocapseg

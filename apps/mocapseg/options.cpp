@@ -168,17 +168,11 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
                   "S: frames without a new boundary before refining")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
     command.add_option("--min-side", stream.min_side,
-                  "L: frames each side needs before refining (the right at least --context)")
+                  "L: frames each side needs before refining (the right at least --gmm-context)")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
-    command.add_option("--context", stream.context,
-                  "frames of each side that refinement and verification model")
-        ->check(CLI::PositiveNumber)->capture_default_str();
     command.add_option("--refine-delay", stream.refine_delay,
                   "frames from deciding a refinement to its event")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
-    command.add_option("--stream-gmm-iterations", stream.gmm_iterations,
-                  "EM iterations of streaming refinement")
-        ->check(CLI::PositiveNumber)->capture_default_str();
 }
 
 std::string take_name(const std::string& motion_path) {

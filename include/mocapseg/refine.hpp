@@ -2,6 +2,7 @@
 // per feature set, decide where inside a pending region the boundary lies.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -30,9 +31,10 @@ struct RefineParams {
   RefineMode mode = RefineMode::nearest;
   GmmParams gmm;
   /// Frames of a confidence region nearest the pending region that model it (2 s); 0 = the whole
-  /// region (the paper). The streaming segmenter's bound (StreamParams::context), so offline is
-  /// the stream run to its end; it also keeps the cost independent of segment length, and models
-  /// a behaviour as it is next to the boundary rather than as it drifted far from it.
+  /// region (the paper; the streaming segmenter refuses it). The stream's refinement and
+  /// verification model these frames too, so offline is the stream run to its end; it also keeps
+  /// the cost independent of segment length, and models a behaviour as it is next to the
+  /// boundary rather than as it drifted far from it.
   int context = 240;
   /// The nearest-pose split compares poses in motion: each frame with the change that led to it
   /// over this many frames (0.2 s, the recurrence detector's exclusion) when scored under the
@@ -58,6 +60,10 @@ struct RefineParams {
 struct PendingLikelihoods {
   std::vector<double> angle_left, angle_right, distance_left, distance_right;
 };
+
+/// The frames refinement models around pending region k: the `context` frames of each
+/// neighbouring confidence region nearest it (all of a shorter one), and the pending region.
+[[nodiscard]] Interval refinement_neighbourhood(const Regions& regions, std::size_t k, int context);
 
 /// Refined boundary frame of every pending region: the first frame of the right neighbour.
 [[nodiscard]] std::vector<int> refine_boundaries(const TakeFeatures& features,

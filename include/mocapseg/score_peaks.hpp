@@ -118,6 +118,9 @@ class ScorePeakPicker {
   [[nodiscard]] int delay() const { return delay_; }
   /// Frames after a peak's frame at which it is confirmed.
   [[nodiscard]] int confirmation() const { return confirmation_; }
+  /// Frames before its peak that a pending region reaches back at most. A peak is found at the
+  /// frame being pushed, so no peak to come has a window starting before frames() - this.
+  [[nodiscard]] int reach_before() const { return reach_before_; }
 
  private:
   [[nodiscard]] double at(int frame) const { return values_.at_absolute(static_cast<std::size_t>(frame)); }

@@ -48,16 +48,9 @@ struct StreamParams {
   /// a boundary that could still be merged away as too short is not refined yet.
   int stable_frames = 180;
   /// L: frames each confidence region needs before refining (unless a settled neighbour bounds
-  /// it). The right one also waits for `context` frames when that is more, so that refinement
-  /// models the frames offline's does.
+  /// it). The right one also waits for the frames refinement models (RefineParams::context,
+  /// 2 s) when that is more, so that it models the frames offline's does.
   int min_side = 180;
-  /// Frames of each confidence region (nearest the pending region) that refinement and
-  /// verification model (2 s).
-  int context = 240;
-  /// EM iterations of the refinement and verification GMMs (offline: 100). With `context`, it
-  /// bounds one refinement to a few milliseconds, so the frames queued behind it on a live
-  /// runtime stay within a frame period.
-  int gmm_iterations = 20;
   /// Frames between deciding to refine a boundary and the refined (or retracted) event (0.1 s).
   /// The decision snapshots its inputs, so the outcome is the same whether the GMM fits run on
   /// a worker thread meanwhile (`async_refinement`, the live runtime's choice: the segmenter
@@ -177,6 +170,10 @@ class StreamingSegmenter {
     bool refined = false;
     int frame = 0;        ///< refined boundary
     int right_modelled = -1;  ///< last frame of the right side its refinement modelled
+    /// Its verification failed on a right side that a change yet to be found may still
+    /// bound: decided, retracted or refined again on the bounded side, once that side is final
+    /// (decide_unverified), as offline verifies it on the bounded side.
+    bool unverified = false;
     /// The left side starts at or after this frame: after the pending region of a change that
     /// refinement retracted before it, because offline's confidence regions lie between all
     /// candidates, whichever of them verification keeps.
@@ -209,9 +206,21 @@ class StreamingSegmenter {
   [[nodiscard]] bool settled(const Change& change) const;
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
+  /// The last frame of changes_[index]'s right side as offline models it at most: before the
+  /// next change's pending region, once that change is settled.
+  [[nodiscard]] std::optional<int> right_bound(std::size_t index) const;
   /// Refines changes_[index] again if the next change's pending region, found since, bounds
   /// its right side before the last frame its refinement modelled.
   void revise_if_bounded(std::size_t index);
+  /// An unverified change: refined again on its bounded right side, or retracted once no
+  /// change can bound that side any more. Returns true when it retracted (and erased) it.
+  bool decide_unverified(std::size_t index, bool at_end);
+  /// Whether a change not yet settled, or yet to be found, may still bound changes_[index]'s
+  /// right side (whose next change, if any, is not settled).
+  [[nodiscard]] bool right_side_may_shrink(std::size_t index) const;
+  /// Emits the retraction of changes_[index], whose verification failed, and erases it; its
+  /// pending region still bounds the next change's left side.
+  void retract_unverified(std::size_t index);
   void apply_refinements(bool all);
   /// Marks `change` refined at `frame`; a refined event unless it was refined there already.
   void set_refined(Change& change, int frame);
@@ -227,7 +236,6 @@ class StreamingSegmenter {
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
   [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;
   void emit(EventType type, const Change& change, int frame);
-  [[nodiscard]] GmmParams stream_gmm() const;  ///< the offline GMM settings, fewer iterations
 
   StreamParams params_;
   Kinematics kinematics_;

@@ -8,6 +8,7 @@
 
 #include "mocapseg/features.hpp"
 #include "mocapseg/gmm.hpp"
+#include "mocapseg/regions.hpp"
 #include "mocapseg/types.hpp"
 
 namespace mocapseg {
@@ -49,6 +50,19 @@ struct VerifyParams {
 [[nodiscard]] double segment_divergence(const TakeFeatures& features, const Interval& left,
                                         const Interval& right, const GmmParams& gmm,
                                         int sample_step);
+
+/// Keeps each refined boundary (refined[k], of regions.pending[k]) whose sides within the
+/// frames refinement modelled around it (refinement_neighbourhood) diverge at least
+/// min_divergence. The streaming segmenter verifies a boundary so when it refines it, on the
+/// frames it holds then; offline runs the same test before the whole-segment merge, so that both
+/// decide a boundary on the same frames. Throws std::invalid_argument unless refined has one
+/// boundary per pending region.
+[[nodiscard]] std::vector<int> keep_distinct_neighbourhoods(const TakeFeatures& features,
+                                                            const Regions& regions,
+                                                            const std::vector<int>& refined,
+                                                            int context,
+                                                            const VerifyParams& params,
+                                                            const GmmParams& gmm);
 
 /// Removes, weakest first, every boundary whose neighbouring segments diverge less than
 /// min_divergence (re-measuring the merged segment's new neighbours each time).
