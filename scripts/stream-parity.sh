@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Checks that the stream ends with the offline segmentation: for each setting (a quoted set of
+# flags; with none given, the settings the README quotes) and each labelled take, runs
+# `mocapseg segment` and `mocapseg stream` with the same flags and prints whether the stream's
+# final segments equal the offline ones, with both boundary lists when they do not.
+# Exit status 1 when any differs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+[ -d ../shared/data/cmu ] || { echo "stream-parity: needs the shared data at ../shared/data" >&2; exit 1; }
+cli=./build/mocapseg
+[ -x $cli ] || bash scripts/build.sh >/dev/null
+if [ $# -eq 0 ]; then
+  set -- "" "--after 240" "--after 300" "--after 360" "--before 360" "--before 450" \
+    "--before 600" "--before 600 --min-segment 300" "--pending-before 179" "--gmm-context 180" \
+    "--gmm-context 360" "--gmm-context 480" "--min-divergence 1000" "--min-divergence 2000" \
+    "--method divergence" "--method divergence --after 240" "--method divergence --gmm-context 480"
+fi
+starts='import json, sys; print(" ".join(str(s["start"]) for s in json.load(sys.stdin)["segments"][1:]))'
+last_line_starts='import json, sys; print(" ".join(str(s["start"]) for s in json.loads(sys.stdin.readlines()[-1])["segments"][1:]))'
+status=0
+while read -r take subject; do
+  for flags in "$@"; do
+    # shellcheck disable=SC2086  # each setting is a list of flags
+    offline=$($cli segment --asf ../shared/data/cmu/$subject.asf --amc ../shared/data/cmu/$take.amc $flags | python3 -c "$starts")
+    # shellcheck disable=SC2086
+    stream=$($cli stream --asf ../shared/data/cmu/$subject.asf --amc ../shared/data/cmu/$take.amc $flags | python3 -c "$last_line_starts")
+    if [ "$offline" = "$stream" ]; then
+      printf "%-6s %-40s same (%s)\n" "$take" "${flags:-(defaults)}" "$offline"
+    else
+      printf "%-6s %-40s DIFFERS offline (%s) stream (%s)\n" "$take" "${flags:-(defaults)}" "$offline" "$stream"
+      status=1
+    fi
+  done
+done <<'TAKES'
+13_30 13
+14_14 14
+86_01 86
+TAKES
+exit $status
