@@ -350,7 +350,7 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     if (change.job.valid()) continue;
     const bool last = k + 1 == changes_.size();
     if (change.refined) {
-      revise_if_bounded(k);
+      revise_if_side_changed(k, at_end);
       continue;
     }
     if (change.unverified) {
@@ -363,9 +363,9 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     // A side bounded by a settled neighbour (or the take's first frame) cannot grow: waiting for
     // L frames there would wait for ever (two changes closer than 2 L + their pending regions).
     const bool left_ready = left_length >= params_.min_side || k == 0 || settled(changes_[k - 1]);
-    // The right side also waits for all `context` frames that refinement models, as offline.
-    const int right_needed = std::max(params_.min_side, params_.segmenter.refine.context);
-    const bool right_ready = right_length >= right_needed || (!last && settled(changes_[k + 1]));
+    // With L frames on the right, refinement models fewer than offline's `context`: it is
+    // revised once they have come (revise_if_side_changed).
+    const bool right_ready = right_length >= params_.min_side || (!last && settled(changes_[k + 1]));
     const bool stable = settled(change) && left_ready && right_ready;
     if (!stable && !at_end) continue;
     refine(change, right_end);
@@ -373,39 +373,45 @@ void StreamingSegmenter::refine_ready(bool at_end) {
   apply_refinements(at_end);
 }
 
-std::optional<int> StreamingSegmenter::right_bound(std::size_t index) const {
-  if (index + 1 >= changes_.size() || !settled(changes_[index + 1])) return std::nullopt;
-  return changes_[index + 1].pending.frames.start - 1;
+std::optional<int> StreamingSegmenter::offline_right_end(std::size_t index, bool at_end) const {
+  const Change& change = changes_[index];
+  const int full = change.pending.frames.end + params_.segmenter.refine.context;
+  if (index + 1 < changes_.size()) {
+    if (!settled(changes_[index + 1])) return std::nullopt;
+    return std::min(full, changes_[index + 1].pending.frames.start - 1);
+  }
+  const int now = frames_ - 1;
+  if (now >= full) return full;
+  if (at_end) return now;
+  return std::nullopt;
 }
 
-void StreamingSegmenter::revise_if_bounded(std::size_t index) {
-  // Refined before the next change was found, the boundary's right side may have modelled
-  // frames of that change's pending region, which bounds offline's: refine it again on the
-  // frames offline's refinement models.
-  const std::optional<int> bound = right_bound(index);
-  if (bound && changes_[index].right_modelled > *bound) refine(changes_[index], *bound);
+void StreamingSegmenter::revise_if_side_changed(std::size_t index, bool at_end) {
+  // Refined on fewer frames than offline models (the right side had only L), or before the next
+  // change was found, on frames of that change's pending region, which bounds offline's: refine
+  // it again on the frames offline's refinement models.
+  const std::optional<int> end = offline_right_end(index, at_end);
+  if (end && *end != changes_[index].right_modelled) refine(changes_[index], *end);
 }
 
 bool StreamingSegmenter::decide_unverified(std::size_t index, bool at_end) {
   Change& change = changes_[index];
-  if (const std::optional<int> bound = right_bound(index)) {
-    if (change.right_modelled > *bound) {  // the side offline models is shorter: try it
-      change.unverified = false;
-      refine(change, *bound);
-      return false;
-    }
-  } else if (!at_end && right_side_may_shrink(index)) {
+  const std::optional<int> end = offline_right_end(index, at_end);
+  if (end && *end != change.right_modelled) {  // offline models another side: try that one
+    change.unverified = false;
+    refine(change, *end);
     return false;
   }
+  if (!at_end && (!end || a_change_to_come_may_bound(index))) return false;
   retract_unverified(index);
   return true;
 }
 
-bool StreamingSegmenter::right_side_may_shrink(std::size_t index) const {
+bool StreamingSegmenter::a_change_to_come_may_bound(std::size_t index) const {
+  if (index + 1 < changes_.size()) return false;  // the next change, settled, bounds it
   // The paper's cuts come from extrema that smoothing and hysteresis report late, and pairing
-  // can move a region back: its retractions stay immediate.
+  // can move a region back: no bound on where the next one starts.
   if (!uses_score_peaks(params_)) return false;
-  if (index + 1 < changes_.size()) return true;  // the next change is not settled yet
   // A peak is found at the frame being pushed: none to come has its window start earlier.
   return peaks_.frames() - peaks_.reach_before() <= changes_[index].right_modelled;
 }

@@ -48,8 +48,10 @@ struct StreamParams {
   /// a boundary that could still be merged away as too short is not refined yet.
   int stable_frames = 180;
   /// L: frames each confidence region needs before refining (unless a settled neighbour bounds
-  /// it). The right one also waits for the frames refinement models (RefineParams::context,
-  /// 2 s) when that is more, so that it models the frames offline's does.
+  /// it). Where refinement models more on the right (RefineParams::context, 2 s), the boundary
+  /// is refined again once those frames have come, so that it ends on the frames offline's
+  /// refinement models; refining at L instead of waiting for them gives the refined event
+  /// sooner.
   int min_side = 180;
   /// Frames between deciding to refine a boundary and the refined (or retracted) event (0.1 s).
   /// The decision snapshots its inputs, so the outcome is the same whether the GMM fits run on
@@ -170,9 +172,9 @@ class StreamingSegmenter {
     bool refined = false;
     int frame = 0;        ///< refined boundary
     int right_modelled = -1;  ///< last frame of the right side its refinement modelled
-    /// Its verification failed on a right side that a change yet to be found may still
-    /// bound: decided, retracted or refined again on the bounded side, once that side is final
-    /// (decide_unverified), as offline verifies it on the bounded side.
+    /// Its verification failed on a right side other than the one offline will model (fewer
+    /// frames, or frames a change yet to be found may bound): refined again on that side, or
+    /// retracted once it is final (decide_unverified), as offline verifies it there.
     bool unverified = false;
     /// The left side starts at or after this frame: after the pending region of a change that
     /// refinement retracted before it, because offline's confidence regions lie between all
@@ -206,18 +208,19 @@ class StreamingSegmenter {
   [[nodiscard]] bool settled(const Change& change) const;
   void refine_ready(bool at_end);
   void refine(Change& change, int right_end);
-  /// The last frame of changes_[index]'s right side as offline models it at most: before the
-  /// next change's pending region, once that change is settled.
-  [[nodiscard]] std::optional<int> right_bound(std::size_t index) const;
-  /// Refines changes_[index] again if the next change's pending region, found since, bounds
-  /// its right side before the last frame its refinement modelled.
-  void revise_if_bounded(std::size_t index);
-  /// An unverified change: refined again on its bounded right side, or retracted once no
-  /// change can bound that side any more. Returns true when it retracted (and erased) it.
+  /// The last frame of the right side that offline's refinement models for changes_[index],
+  /// once known: `context` frames past its pending region, or up to the next change's pending
+  /// region once that change is settled, or the take's last frame at its end.
+  [[nodiscard]] std::optional<int> offline_right_end(std::size_t index, bool at_end) const;
+  /// Refines changes_[index] again when the right side offline models, now known, is not the
+  /// one its refinement modelled.
+  void revise_if_side_changed(std::size_t index, bool at_end);
+  /// An unverified change: refined again on the right side offline models, or retracted once
+  /// that side is final and was the one modelled. Returns true when it retracted (and erased) it.
   bool decide_unverified(std::size_t index, bool at_end);
-  /// Whether a change not yet settled, or yet to be found, may still bound changes_[index]'s
-  /// right side (whose next change, if any, is not settled).
-  [[nodiscard]] bool right_side_may_shrink(std::size_t index) const;
+  /// Whether a change yet to be found may still bound the right side of changes_[index], the
+  /// last change (a score peak's pending region cannot start before the scores seen so far).
+  [[nodiscard]] bool a_change_to_come_may_bound(std::size_t index) const;
   /// Emits the retraction of changes_[index], whose verification failed, and erases it; its
   /// pending region still bounds the next change's left side.
   void retract_unverified(std::size_t index);
