@@ -283,13 +283,17 @@ TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheC
 // Offline verifies each boundary on the frames its refinement modelled, bounded by the next
 // change's pending region. The stream can refine a boundary before that change is found, on a
 // right side that reaches into it: a verification that fails there is decided again once that
-// side is final. With a 2.5 s window B, 14_14's arm circles have such a boundary (a false cut
-// near 2950, which offline keeps): the stream retracted it until 2026-12-18.
+// side is final. With a 2.5 s window B (and the pending regions, confirmation and divergence
+// threshold of the defaults until 2026-12-18), 14_14's arm circles have such a boundary (a false
+// cut near 2950, which offline keeps): the stream retracted it until 2026-12-18.
 TEST(StreamingRecurrence, AFailedVerificationIsDecidedOnTheSideOfflineModels) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
   StreamParams params;
   params.segmenter.recurrence.after = 300;
+  params.segmenter.recurrence.pending_before = 0;
+  params.segmenter.recurrence.confirmation = 120;
+  params.segmenter.verify.min_divergence = 1500;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
   ASSERT_TRUE(std::any_of(offline.boundaries.begin(), offline.boundaries.end(),
                           [](int b) { return b >= 2888 && b <= 2985; }));

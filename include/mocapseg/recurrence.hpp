@@ -51,17 +51,23 @@ struct RecurrenceParams {
   /// a wider region lets the GMM split wander to the far side of a transition.
   int pending = 60;
   /// Frames before a peak that its pending region may reach back, while the score stays above
-  /// half the peak; 0 = `pending`. The score peaks once window B holds only the new behaviour,
-  /// so a gradual change lies mostly before its peak, and reaching back costs no look-ahead; but
-  /// a boundary placed earlier is refined later after it (README: 120 and 179 frames place
-  /// boundaries nearer the human cuts and lift 86_01's median refined delay above 3 s).
-  int pending_before = 0;
-  /// Frames after a peak with no higher score before the stream refines it (1 s;
+  /// half the peak (1.5 s less a frame: as far as the peak picker allows, which keeps pending
+  /// regions a minimum segment apart); 0 = `pending`. The score peaks once window B holds only
+  /// the new behaviour, so a gradual change lies mostly before its peak, and reaching back costs
+  /// no look-ahead. On the spliced takes F1@60 rises from 0.897 to 0.911 against 60 frames, and
+  /// the boundaries found lie nearer the human cuts on the real ones (README). The default
+  /// since 2026-12-18; a boundary placed earlier is refined later after it, which the shorter
+  /// confirmation below pays for.
+  int pending_before = 179;
+  /// Frames after a peak with no higher score before the stream refines it (0.75 s;
   /// ScorePeakPicker's confirmation, 0: min_segment - 1). A higher score within min_segment
   /// still displaces it: the stream then retracts the boundary and announces the higher peak,
-  /// so the final segmentation is the offline one whatever this is. It is most of the refined
-  /// boundary's delay: with min_segment - 1 (1.5 s) that delay was 3.2-3.4 s (README).
-  int confirmation = 120;
+  /// so the final segmentation is the offline one whatever this is. With refinement at L
+  /// frames of right side it sets most of the refined delay: 0.75 s keeps each labelled take's
+  /// median refined delay under the 3 s the streaming issue asks with the pending regions
+  /// above (1 s: 86_01's is 3.14 s); each 0.25 s less about doubles the peaks superseded on the
+  /// spliced takes (12 / 24 / 45 at 1 / 0.75 / 0.5 s; README).
+  int confirmation = 90;
 };
 
 /// One pose of both feature sets as the detector compares them.

@@ -16,14 +16,15 @@ namespace mocapseg {
 struct VerifyParams {
   /// Symmetric divergence (nats per frame, summed over both feature sets) below which two
   /// neighbouring segments merge; 0 disables the step. A divergence is invariant to the units and
-  /// scale of the features, so one value means the same on every take. On the labelled takes any
-  /// value from 800 to 1500 keeps and drops the same boundaries with the default windows; at 2000
-  /// 86_01 loses some, and with a 2 s window B it loses most already at 1500. The estimate is
-  /// noisy: moving 86_01's walk-to-kick boundary by up to 3 frames (which 4-frame samples see)
-  /// moves its value between 940 and 1950, the false cut that merges (14_14's, in the arm
-  /// circles) between 630 and 760. 1500 is nearer the true changes than the false ones; the
-  /// spliced takes favour it over 1000 by three false cuts (README, docs/open-points.md).
-  double min_divergence = 1500;
+  /// scale of the features, so one value means the same on every take. The estimate is noisy:
+  /// moving 86_01's walk-to-kick boundary by up to 3 frames (which 4-frame samples see) moves its
+  /// value between 940 and 1950, the false cut that merges (14_14's, in the arm circles) between
+  /// 630 and 760; 86_01's walk-to-punch change measures 1460 at 60 fps. False cuts measure mostly
+  /// 490-690 on the spliced takes, true changes there 1711 and up (all but two). 1000 lies
+  /// between the two with margin both ways; 1500 (the default until 2026-12-18) sat next to the
+  /// true changes, and a true change merged there can take its neighbours with it (86_01 at
+  /// 60 fps kept 1 of its 6 boundaries; README, docs/open-points.md).
+  double min_divergence = 1000;
   /// The GMMs fit and score every this many frames of each segment (30 Hz at 120 fps, the
   /// recurrence detector's pose rate). Neighbouring frames hold nearly the same pose; fitting on
   /// one rate of samples in time makes the divergence the same at any capture rate (with every
