@@ -44,23 +44,23 @@ PendingRegion paired_region(const Candidate& a, const Candidate& d) {
   return {span, low + (high - low) / 2, true, true};
 }
 
+void separate_neighbours(PendingRegion& left, PendingRegion& right) {
+  if (right.frames.start > left.frames.end + 1) return;
+  const int middle = (left.provisional + right.provisional) / 2;
+  left.frames.end = std::min(left.frames.end, middle - 1);
+  right.frames.start = std::max(right.frames.start, middle + 1);
+}
+
 namespace {
 
-/// Clips neighbouring pending regions apart (at the midpoint of their provisional frames) and to
-/// the take, so every confidence region keeps at least one frame.
+/// Clips neighbouring pending regions apart (separate_neighbours) and to the take, so every
+/// confidence region keeps at least one frame.
 void separate(std::vector<PendingRegion>& pending, int frames) {
   for (std::size_t k = 0; k < pending.size(); ++k) {
     Interval& region = pending[k].frames;
     region.start = std::max(region.start, 1);
     region.end = std::min(region.end, frames - 2);
-    if (k + 1 < pending.size()) {
-      Interval& next = pending[k + 1].frames;
-      if (next.start <= region.end + 1) {
-        const int middle = (pending[k].provisional + pending[k + 1].provisional) / 2;
-        region.end = std::min(region.end, middle - 1);
-        next.start = std::max(next.start, middle + 1);
-      }
-    }
+    if (k + 1 < pending.size()) separate_neighbours(pending[k], pending[k + 1]);
     pending[k].provisional = std::clamp(pending[k].provisional, region.start, region.end + 1);
   }
 }

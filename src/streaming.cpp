@@ -283,6 +283,17 @@ void StreamingSegmenter::set_pending(Change& change) {
   change.pending.frames.end = std::min(change.pending.frames.end, frames_ - 1);
 }
 
+void StreamingSegmenter::separate_newest() {
+  // Offline separates the final candidates' pending regions; the newest candidate may still
+  // move, so the one before it is rebuilt from its own candidate and separated again.
+  const std::size_t count = changes_.size();
+  if (count < 2) return;
+  Change& before = changes_[count - 2];
+  set_pending(before);
+  if (count >= 3) separate_neighbours(changes_[count - 3].pending, before.pending);
+  separate_neighbours(before.pending, changes_[count - 1].pending);
+}
+
 void StreamingSegmenter::on_recurrence_score(double value) {
   novelty_.push_back(value);
   if (params_.segmenter.method == Method::recurrence) on_detector_score(value);
@@ -316,6 +327,7 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
   change.confirmed = update.confirmed;
   change.last_update = frames_ - 1;
   set_pending(change);
+  separate_newest();
   if (update.fresh) emit(EventType::provisional, change, change.pending.provisional);
 }
 
@@ -349,12 +361,13 @@ void StreamingSegmenter::refine_ready(bool at_end) {
     Change& change = changes_[k];
     if (change.job.valid()) continue;
     const bool last = k + 1 == changes_.size();
-    if (change.refined) {
-      revise_if_side_changed(k, at_end);
-      continue;
-    }
+    // A refined boundary whose revision failed verification is unverified again.
     if (change.unverified) {
       if (decide_unverified(k, at_end)) --k;
+      continue;
+    }
+    if (change.refined) {
+      revise_if_side_changed(k, at_end);
       continue;
     }
     const int left_length = change.pending.frames.start - confidence_start_before(k);
@@ -391,13 +404,13 @@ void StreamingSegmenter::revise_if_side_changed(std::size_t index, bool at_end) 
   // change was found, on frames of that change's pending region, which bounds offline's: refine
   // it again on the frames offline's refinement models.
   const std::optional<int> end = offline_right_end(index, at_end);
-  if (end && *end != changes_[index].right_modelled) refine(changes_[index], *end);
+  if (end && !modelled_as_offline(changes_[index], *end)) refine(changes_[index], *end);
 }
 
 bool StreamingSegmenter::decide_unverified(std::size_t index, bool at_end) {
   Change& change = changes_[index];
   const std::optional<int> end = offline_right_end(index, at_end);
-  if (end && *end != change.right_modelled) {  // offline models another side: try that one
+  if (end && !modelled_as_offline(change, *end)) {  // offline models other frames: try those
     change.unverified = false;
     refine(change, *end);
     return false;
@@ -405,6 +418,10 @@ bool StreamingSegmenter::decide_unverified(std::size_t index, bool at_end) {
   if (!at_end && (!end || a_change_to_come_may_bound(index))) return false;
   retract_unverified(index);
   return true;
+}
+
+bool StreamingSegmenter::modelled_as_offline(const Change& change, int right_end) {
+  return change.right_modelled == right_end && change.pending_modelled == change.pending.frames;
 }
 
 bool StreamingSegmenter::a_change_to_come_may_bound(std::size_t index) const {
@@ -545,6 +562,7 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   const Interval span{std::max({confidence_start_before(index), oldest, pending.start - context}),
                       std::min(right_end, pending.end + context)};
   change.right_modelled = span.end;
+  change.pending_modelled = pending;
   if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {
     set_refined(change, change.pending.provisional);  // too little on one side to model it
     return;

@@ -59,6 +59,33 @@ TEST(Regions, ConfidenceAndPendingTileTheTake) {
   EXPECT_EQ(r.confidence.back().end, 399);
 }
 
+TEST(Regions, OverlappingPendingRegionsAreSeparatedAtTheMidpointOfTheirChanges) {
+  // Two score peaks 200 frames apart whose windows reach 179 back and 60 on: they overlap. The
+  // midpoint of the peaks is 500; the left region ends before it anyway.
+  PendingRegion left{{221, 460}, 400, true, true};
+  PendingRegion right{{421, 660}, 600, true, true};
+  separate_neighbours(left, right);
+  EXPECT_EQ(left.frames, (Interval{221, 460}));
+  EXPECT_EQ(right.frames, (Interval{501, 660}));
+  // Reaching past the midpoint: both clipped to it.
+  PendingRegion wide{{221, 560}, 400, true, true};
+  PendingRegion next{{421, 660}, 600, true, true};
+  separate_neighbours(wide, next);
+  EXPECT_EQ(wide.frames, (Interval{221, 499}));
+  EXPECT_EQ(next.frames, (Interval{501, 660}));
+  // Apart already: untouched.
+  PendingRegion far{{800, 900}, 850, true, true};
+  separate_neighbours(right, far);
+  EXPECT_EQ(right.frames, (Interval{501, 660}));
+  EXPECT_EQ(far.frames, (Interval{800, 900}));
+  // The offline regions separate the same way.
+  const Regions regions =
+      build_fused_regions({{400, {221, 460}}, {600, {421, 660}}}, 2000);
+  ASSERT_EQ(regions.pending.size(), 2u);
+  EXPECT_EQ(regions.pending[0].frames, (Interval{221, 460}));
+  EXPECT_EQ(regions.pending[1].frames, (Interval{501, 660}));
+}
+
 TEST(MatchNearest, PairsNearestFirstWithoutCrossing) {
   const auto pairs = match_nearest({100, 200}, {190, 400}, 120);
   ASSERT_EQ(pairs.size(), 1u);  // 200-190 first; 100-400 is too far

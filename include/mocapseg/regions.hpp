@@ -42,6 +42,11 @@ struct Regions {
 /// The pending region of one change seen by both feature sets (see build_regions).
 [[nodiscard]] PendingRegion paired_region(const Candidate& angle, const Candidate& distance);
 
+/// Clips two neighbouring pending regions (left before right) apart where they touch or
+/// overlap, at the midpoint of their provisional frames, so the confidence region between them
+/// keeps a frame. Offline and the stream separate pending regions with it.
+void separate_neighbours(PendingRegion& left, PendingRegion& right);
+
 /// Regions of a detector that fuses both feature sets into one candidate list: each candidate's
 /// window is its pending region (seen by both sets).
 [[nodiscard]] Regions build_fused_regions(const std::vector<Candidate>& candidates, int frames);

@@ -172,6 +172,7 @@ class StreamingSegmenter {
     bool refined = false;
     int frame = 0;        ///< refined boundary
     int right_modelled = -1;  ///< last frame of the right side its refinement modelled
+    Interval pending_modelled;  ///< the pending region its refinement split
     /// Its verification failed on a right side other than the one offline will model (fewer
     /// frames, or frames a change yet to be found may bound): refined again on that side, or
     /// retracted once it is final (decide_unverified), as offline verifies it there.
@@ -218,6 +219,12 @@ class StreamingSegmenter {
   /// An unverified change: refined again on the right side offline models, or retracted once
   /// that side is final and was the one modelled. Returns true when it retracted (and erased) it.
   bool decide_unverified(std::size_t index, bool at_end);
+  /// Whether the last refinement of `change` modelled what offline's does: its pending region
+  /// as it now is, and a right side ending at `right_end`.
+  [[nodiscard]] static bool modelled_as_offline(const Change& change, int right_end);
+  /// Separates the newest change's pending region from the one before it as offline does
+  /// (separate_neighbours), both rebuilt from their candidates.
+  void separate_newest();
   /// Whether a change yet to be found may still bound the right side of changes_[index], the
   /// last change (a score peak's pending region cannot start before the scores seen so far).
   [[nodiscard]] bool a_change_to_come_may_bound(std::size_t index) const;
