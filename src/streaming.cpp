@@ -400,9 +400,9 @@ std::optional<int> StreamingSegmenter::offline_right_end(std::size_t index, bool
 }
 
 void StreamingSegmenter::revise_if_side_changed(std::size_t index, bool at_end) {
-  // Refined on fewer frames than offline models (the right side had only L), or before the next
-  // change was found, on frames of that change's pending region, which bounds offline's: refine
-  // it again on the frames offline's refinement models.
+  // Refined on fewer frames than offline models (the right side had only L), before the next
+  // change was found (on frames of its pending region, which bounds offline's), or before its
+  // pending region was separated from the next one's: refine it again on offline's frames.
   const std::optional<int> end = offline_right_end(index, at_end);
   if (end && !modelled_as_offline(changes_[index], *end)) refine(changes_[index], *end);
 }
@@ -453,8 +453,8 @@ void StreamingSegmenter::apply_refinements(bool all) {
     change.job = {};
     ++refinements_decided_;
     if (!outcome) {
-      // Failed on a side that a change to come may still bound: offline verifies on the
-      // bounded side, so the decision waits for it (refine_ready).
+      // Failed: final only on the frames offline's refinement models, which may not all be
+      // known yet (decide_unverified; refine_ready decides it later otherwise).
       change.unverified = true;
       if (decide_unverified(k, all)) --k;
       else if (all && change.job.valid()) --k;  // refined again on the bounded side: apply it too
