@@ -22,8 +22,9 @@ struct VerifyParams {
   /// 630 and 760; 86_01's walk-to-punch change measures 1460 at 60 fps. False cuts measure mostly
   /// 490-690 on the spliced takes, true changes there 1711 and up (all but two). 1000 lies
   /// between the two with margin both ways; 1500 (the default until 2026-12-18) sat next to the
-  /// true changes, and a true change merged there can take its neighbours with it (86_01 at
-  /// 60 fps kept 1 of its 6 boundaries; README, docs/open-points.md).
+  /// true changes, and a true change merged there can take its neighbours with it (with the
+  /// pending regions reaching back 1.5 s, 86_01 at 60 fps kept 1 of its 6 boundaries; README,
+  /// docs/open-points.md).
   double min_divergence = 1000;
   /// The GMMs fit and score every this many frames of each segment (30 Hz at 120 fps, the
   /// recurrence detector's pose rate). Neighbouring frames hold nearly the same pose; fitting on
