@@ -457,7 +457,7 @@ void StreamingSegmenter::apply_refinements(bool all) {
       // known yet (decide_unverified; refine_ready decides it later otherwise).
       change.unverified = true;
       if (decide_unverified(k, all)) --k;
-      else if (all && change.job.valid()) --k;  // refined again on the bounded side: apply it too
+      else if (all && change.job.valid()) --k;  // refined again on offline's frames: apply it too
       continue;
     }
     set_refined(change, *outcome);
