@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Checks that the stream ends with the offline segmentation: for each setting (a quoted set of
-# flags; with none given, the settings the README quotes) and each labelled take, runs
+# flags; with none given, the settings the README quotes) and each take of bench/takes.txt, runs
 # `mocapseg segment` and `mocapseg stream` with the same flags and prints whether the stream's
 # final segments equal the offline ones, with both boundary lists when they do not.
 #   --suite FILE [flags]: the same for every take of an eval suite (ASF AMC truth per line,
@@ -11,19 +11,23 @@ cd "$(dirname "$0")/.."
 [ -d ../shared/data/cmu ] || { echo "stream-parity: needs the shared data at ../shared/data" >&2; exit 1; }
 cli=./build/mocapseg
 [ -x $cli ] || bash scripts/build.sh >/dev/null
-takes=$(printf '%s\n' "13_30 ../shared/data/cmu/13.asf ../shared/data/cmu/13_30.amc" \
-  "14_14 ../shared/data/cmu/14.asf ../shared/data/cmu/14_14.amc" \
-  "86_01 ../shared/data/cmu/86.asf ../shared/data/cmu/86_01.amc")
-if [ "${1:-}" = --suite ]; then
-  folder=$(dirname "$2")
-  takes=$(grep -v '^#' "$2" | while read -r asf amc _; do
+# Every take of an eval suite (ASF AMC truth per line, relative to the suite's folder).
+suite_takes() {
+  local folder; folder=$(dirname "$1")
+  grep -v '^#' "$1" | while read -r asf amc _; do
     case $asf in /*) ;; *) asf=$folder/$asf ;; esac
     case $amc in /*) ;; *) amc=$folder/$amc ;; esac
     echo "$(basename "$amc" .amc) $asf $amc"
-  done)
+  done
+}
+if [ "${1:-}" = --suite ]; then
+  takes=$(suite_takes "$2")
   shift 2
   set -- "$*"
-elif [ $# -eq 0 ]; then
+else
+  takes=$(suite_takes bench/takes.txt)
+fi
+if [ $# -eq 0 ]; then
   set -- "" "--after 240" "--after 300" "--after 360" "--before 360" "--before 450" \
     "--before 600" "--before 600 --min-segment 300" "--pending-before 0" "--gmm-context 180" \
     "--gmm-context 360" "--gmm-context 480" "--min-divergence 1500" "--min-divergence 2000" \
