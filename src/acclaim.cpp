@@ -1,9 +1,11 @@
 #include "mocapseg/acclaim.hpp"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 #include "text_lines.hpp"
@@ -511,6 +513,34 @@ Motion parse_amc(std::string_view text, const Skeleton& skeleton, const std::str
 
 Motion read_amc(const std::string& path, const Skeleton& skeleton, int max_frames) {
   return parse_amc(read_text_file(path), skeleton, path, max_frames);
+}
+
+void write_amc(std::ostream& out, const Skeleton& skeleton,
+               const Eigen::Ref<const ChannelRows>& rows) {
+  if (rows.cols() != skeleton.channels)
+    throw std::invalid_argument("write_amc: " + std::to_string(rows.cols()) +
+                                " values a frame for a skeleton of " +
+                                std::to_string(skeleton.channels) + " channels");
+  const bool degrees = std::abs(skeleton.radians_per_unit - std::numbers::pi / 180.0) < 1e-12;
+  out << "#!OML:ASF " << skeleton.source << '\n'
+      << ":FULLY-SPECIFIED\n"
+      << (degrees ? ":DEGREES\n" : ":RADIANS\n");
+  std::array<char, 32> number{};
+  for (Eigen::Index frame = 0; frame < rows.rows(); ++frame) {
+    out << frame + 1 << '\n';
+    for (const Bone& bone : skeleton.bones) {
+      if (bone.dofs.empty()) continue;
+      out << bone.name;
+      for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
+        const double value = rows(frame, bone.first_channel + static_cast<Eigen::Index>(i));
+        // Shortest round-trip form: a clip read back holds the very values it was cut from.
+        char* first = number.data();
+        const char* last = std::to_chars(first, first + number.size(), value).ptr;
+        out << ' ' << std::string_view(first, static_cast<std::size_t>(last - first));
+      }
+      out << '\n';
+    }
+  }
 }
 
 }  // namespace mocapseg

@@ -751,3 +751,58 @@ TEST(AcclaimReader, ReadFileErrors) {
 }
 
 }  // namespace
+
+// The AMC writer: what it writes reads back to the same values, to the bit.
+namespace {
+
+TEST(AmcWriter, WhatItWritesReadsBackToTheSameValues) {
+  const Skeleton& skeleton = small_skeleton();
+  const Motion motion = mocapseg::parse_amc(kSmallAmc, skeleton, "small.amc");
+  mocapseg::ChannelRows rows = motion.channels;
+  // Values whose shortest decimal form is long, tiny or huge must survive too.
+  rows(0, 0) = 0.1 + 0.2;
+  rows(0, 1) = -1e-300;
+  rows(0, 2) = 6.02214076e23;
+  rows(1, 9) = 1.0 / 3.0;
+  std::ostringstream written;
+  mocapseg::write_amc(written, skeleton, rows);
+  const Motion back = mocapseg::parse_amc(written.str(), skeleton, "written.amc");
+  ASSERT_EQ(back.frames(), rows.rows());
+  EXPECT_TRUE(back.warnings.empty());
+  for (Eigen::Index f = 0; f < rows.rows(); ++f)
+    for (Eigen::Index c = 0; c < rows.cols(); ++c)
+      EXPECT_EQ(back.channels(f, c), rows(f, c)) << "frame " << f << ", channel " << c;
+}
+
+TEST(AmcWriter, ACutOfAMotionIsNumberedFromOne) {
+  const Skeleton& skeleton = small_skeleton();
+  const Motion motion = mocapseg::parse_amc(kSmallAmc, skeleton, "small.amc");
+  std::ostringstream written;
+  mocapseg::write_amc(written, skeleton, motion.channels.middleRows(1, 2));
+  const std::string text = written.str();
+  EXPECT_TRUE(text.starts_with("#!OML:ASF small.asf\n:FULLY-SPECIFIED\n:DEGREES\n1\n")) << text;
+  EXPECT_NE(text.find("\n2\n"), std::string::npos);
+  EXPECT_EQ(text.find("\n3\n"), std::string::npos);
+  const Motion back = mocapseg::parse_amc(text, skeleton, "written.amc");
+  ASSERT_EQ(back.frames(), 2);
+  EXPECT_EQ(back.channels.row(0), motion.channels.row(1));
+}
+
+TEST(AmcWriter, RowsOfAnotherSkeletonAreRefused) {
+  const Skeleton& skeleton = small_skeleton();
+  std::ostringstream written;
+  EXPECT_THROW(mocapseg::write_amc(written, skeleton, mocapseg::ChannelRows::Zero(2, 9)),
+               std::invalid_argument);
+}
+
+TEST(AmcWriter, ARealTakeReadsBackUnchanged) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton& skeleton = cmu_skeleton("86.asf");
+  const Motion motion = mocapseg::parse_amc(cmu_text("86_01.amc"), skeleton, "86_01.amc");
+  std::ostringstream written;
+  mocapseg::write_amc(written, skeleton, motion.channels);
+  const Motion back = mocapseg::parse_amc(written.str(), skeleton, "written.amc");
+  EXPECT_TRUE(back.channels == motion.channels);
+}
+
+}  // namespace

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "data_paths.hpp"
+#include "mocapseg/acclaim.hpp"
 
 namespace mocapseg {
 namespace {
@@ -22,8 +23,10 @@ std::string take_args() {
          testing::data_path("cmu/13_30.amc");
 }
 
-std::string run_capture(const std::string& arguments) {
-  FILE* pipe = popen((std::string(MOCAPSEG_CLI) + " " + arguments + " 2>/dev/null").c_str(), "r");
+/// The CLI's stdout (and its stderr with `with_stderr`).
+std::string run_capture(const std::string& arguments, bool with_stderr = false) {
+  const std::string redirect = with_stderr ? " 2>&1" : " 2>/dev/null";
+  FILE* pipe = popen((std::string(MOCAPSEG_CLI) + " " + arguments + redirect).c_str(), "r");
   std::string output;
   char buffer[4096];
   while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
@@ -62,6 +65,45 @@ TEST(LiveCli, ReplayWritesSidecarsWhenTheTakeEnds) {
   std::getline(csv, comment);
   std::getline(csv, header);
   EXPECT_EQ(header, "take,fps,segment,start,end,status,revision");
+}
+
+TEST(LiveCli, ReplayCutsTheSameClipsAsSegmentEachTheFramesOfItsSegment) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto offline = std::filesystem::temp_directory_path() / "mocapseg_clips_segment";
+  const auto replayed = std::filesystem::temp_directory_path() / "mocapseg_clips_replay";
+  std::filesystem::remove_all(offline);
+  std::filesystem::remove_all(replayed);
+  const auto segmentation =
+      nlohmann::json::parse(run_capture("segment --clips " + offline.string() + take_args()));
+  (void)run_capture("replay --quiet --speed max --clips " + replayed.string() + take_args());
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
+  const Motion take = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
+  const auto& segments = segmentation["segments"];
+  ASSERT_GE(segments.size(), 2u);
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    SCOPED_TRACE("segment " + std::to_string(k));
+    const std::string name = "13_30.segment-" + std::to_string(k) + ".amc";
+    const Motion clip = read_amc((offline / name).string(), skeleton);
+    const int start = segments[k]["start"], end = segments[k]["end"];
+    ASSERT_EQ(clip.frames(), end - start + 1);
+    EXPECT_TRUE(clip.channels == take.channels.middleRows(start, clip.frames()));
+    std::ifstream a(offline / name), b(replayed / name);
+    ASSERT_TRUE(b) << "replay wrote no " << name;
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}),
+              std::string(std::istreambuf_iterator<char>(b), {}));
+  }
+  EXPECT_FALSE(std::filesystem::exists(
+      offline / ("13_30.segment-" + std::to_string(segments.size()) + ".amc")));
+}
+
+TEST(LiveCli, ClipsOfABvhTakeAreRefusedWithTheReason) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string bvh = testing::data_path("bvh/131_01.bvh");
+  for (const std::string command : {"segment", "replay --speed max"}) {
+    SCOPED_TRACE(command);
+    const std::string output = run_capture(command + " --clips /tmp/x --bvh " + bvh, true);
+    EXPECT_NE(output.find("is a BVH take"), std::string::npos) << output;
+  }
 }
 
 TEST(LiveCli, KilledMidTakeLeavesALogWhoseEveryLineParses) {

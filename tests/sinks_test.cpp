@@ -28,6 +28,7 @@
 #include "mocapseg/sinks/event_log.hpp"
 #include "mocapseg/sinks/fanout.hpp"
 #include "mocapseg/sinks/osc.hpp"
+#include "mocapseg/sinks/sidecar.hpp"
 #include "mocapseg/sinks/tcp_server.hpp"
 
 namespace mocapseg::sinks {
@@ -546,6 +547,47 @@ TEST(EventSinks, OscSinkSendsTheDatagramOverLoopback) {
   fanout.stop();
   EXPECT_EQ(osc->sent(), 2u);
   ::close(fd);
+}
+
+/// A skeleton of one bone, the root with its six dofs.
+Skeleton root_only_skeleton() {
+  Skeleton skeleton;
+  skeleton.source = "root.asf";
+  Bone root;
+  root.name = "root";
+  root.dofs = {Dof::tx, Dof::ty, Dof::tz, Dof::rx, Dof::ry, Dof::rz};
+  skeleton.bones = {root};
+  skeleton.channels = 6;
+  return skeleton;
+}
+
+TEST(Clips, EachSegmentBecomesItsOwnMotionOfItsFrames) {
+  const Skeleton skeleton = root_only_skeleton();
+  ChannelRows take(10, 6);
+  for (Eigen::Index f = 0; f < take.rows(); ++f)
+    for (Eigen::Index c = 0; c < take.cols(); ++c) take(f, c) = 10.0 * static_cast<double>(f) + static_cast<double>(c) + 0.25;
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_clips_unit";
+  std::filesystem::remove_all(folder);
+  const auto paths = write_clips(folder.string(), "t", skeleton, take, {{0, 3}, {4, 9}});
+  ASSERT_EQ(paths.size(), 2u);
+  EXPECT_EQ(paths[1], (folder / "t.segment-1.amc").string());
+  const Motion second = read_amc(paths[1], skeleton);
+  ASSERT_EQ(second.frames(), 6);
+  EXPECT_TRUE(second.channels == take.middleRows(4, 6));
+}
+
+TEST(Clips, ASegmentOutsideTheTakeOrAnUnwritableFolderIsAClearError) {
+  const Skeleton skeleton = root_only_skeleton();
+  const ChannelRows take = ChannelRows::Zero(10, 6);
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_clips_errors";
+  EXPECT_THROW((void)write_clips(folder.string(), "t", skeleton, take, {{0, 10}}),
+               std::invalid_argument);
+  // A file where the folder should be.
+  std::filesystem::remove_all(folder);
+  std::ofstream(folder.string()) << "not a folder";
+  EXPECT_THROW((void)write_clips(folder.string(), "t", skeleton, take, {{0, 9}}),
+               std::filesystem::filesystem_error);
+  std::filesystem::remove_all(folder);
 }
 
 }  // namespace

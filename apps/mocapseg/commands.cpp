@@ -10,6 +10,7 @@
 #include "mocapseg/percentile.hpp"
 #include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
+#include "mocapseg/sinks/sidecar.hpp"
 #include "mocapseg/streaming.hpp"
 #include "mocapseg/svg_plot.hpp"
 #include "options.hpp"
@@ -25,6 +26,7 @@ struct SegmentCommand {
   std::string format = "json";
   std::string svg;
   std::string truth;
+  std::string clips;
 
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand("segment", "segment one take offline, print JSON or CSV");
@@ -34,10 +36,12 @@ struct SegmentCommand {
         ->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
     c->add_option("--svg", svg, "also draw both CCFs, regions and boundaries to this SVG file");
     c->add_option("--truth", truth, "human labels to draw in the SVG")->check(CLI::ExistingFile);
+    add_clips_option(*c, clips);
     c->callback([this] { run(); });
   }
 
   void run() const {
+    if (!clips.empty()) take.require_asf_for_clips();
     const LoadedTake loaded = load_take(take);
     const SegmenterParams params = segmenter.params();
     const Segmentation result = segment_take(loaded.features, at_frame_rate(params, loaded.fps));
@@ -59,6 +63,12 @@ struct SegmentCommand {
       write_segments_csv(std::cout, loaded.name, result.segments);
     } else {
       std::cout << segmentation_json(loaded.name, loaded.fps, result, to_json(params)).dump()
+                << '\n';
+    }
+    if (!clips.empty()) {
+      const auto written = sinks::write_clips(clips, loaded.name, loaded.skeleton,
+                                              loaded.motion.channels, result.segments);
+      std::cerr << "mocapseg: " << loaded.name << ": " << written.size() << " clips in " << clips
                 << '\n';
     }
   }

@@ -148,7 +148,7 @@ void throw_if_failed(const FrameSource& driver, const std::string& label) {
 
 /// Where events go, shared by replay and live.
 struct OutputOptions {
-  std::string serve, osc, events, out, view;
+  std::string serve, osc, events, out, clips, view;
   double view_linger = -1;  ///< seconds the view stays up after the input ends; < 0: until Ctrl-C
   bool quiet = false;
   std::size_t ring = 1024;
@@ -160,6 +160,7 @@ struct OutputOptions {
     c.add_option("--osc", osc, "send OSC 1.0 messages over UDP to HOST:PORT");
     c.add_option("--events", events, "append every event to this log file");
     c.add_option("--out", out, "write <take>.segments.json/.csv here when the take ends");
+    add_clips_option(c, clips);
     c.add_option("--ring", ring, "frames the driver-to-segmenter ring holds (power of two)")
         ->capture_default_str();
     c.add_option("--overflow", overflow,
@@ -245,6 +246,7 @@ class Takes {
     runtime::SessionOptions options = options_;
     options.take = name;
     options.fps = outputs_.fps;
+    options.record = !outputs_.clips.empty();
     auto session = std::make_unique<runtime::LiveSession>(skeleton_, options, fanout_);
     std::lock_guard lock(mutex_);
     session_ = std::move(session);
@@ -253,7 +255,8 @@ class Takes {
     std::cerr << "mocapseg: take " << name << " started\n";
   }
 
-  /// Finishes the open take: its last events, its sidecars (--out) and a summary on stderr.
+  /// Finishes the open take: its last events, its sidecars (--out), its clips (--clips) and a
+  /// summary on stderr.
   void end() {
     std::unique_ptr<runtime::LiveSession> session;
     {
@@ -267,6 +270,12 @@ class Takes {
     if (!outputs_.out.empty())
       sinks::write_sidecars(outputs_.out, name_, outputs_.fps, session->segments(),
                      to_json(options_.stream));
+    if (!outputs_.clips.empty()) {
+      const auto clips = sinks::write_clips(outputs_.clips, name_, skeleton_,
+                                            session->recorded_frames(), session->segments());
+      std::cerr << "mocapseg: " << name_ << ": " << clips.size() << " clips in " << outputs_.clips
+                << '\n';
+    }
     const runtime::SessionStats stats = session->stats();
     std::cerr << "mocapseg: " << name_ << ": " << stats.frames_processed << " frames in "
               << seconds << " s, " << stats.frames_dropped << " dropped, "
@@ -311,6 +320,7 @@ struct ReplayCommand {
 
   void run() {
     std::signal(SIGINT, on_interrupt);
+    if (!outputs.clips.empty()) source.take.require_asf_for_clips();
     replay::ReplayDriver driver = source.open();
     report_warnings(driver.motion());
     stream.segmenter = segmenter.params();

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -55,10 +56,12 @@ struct Skeleton {
   [[nodiscard]] int index_of(std::string_view bone_name) const;
 };
 
+/// Channel values, one row per frame in a Skeleton's channel order, in the file's units.
+using ChannelRows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 struct Motion {
   std::string source;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> channels;  ///< frames x
-                                                                                     ///< channels
+  ChannelRows channels;  ///< frames x channels
   std::vector<std::string> warnings;  ///< non-fatal problems (a truncated last frame), file:line
   [[nodiscard]] int frames() const { return static_cast<int>(channels.rows()); }
 };
@@ -74,5 +77,13 @@ struct Motion {
                               int max_frames = 0);
 [[nodiscard]] Motion parse_amc(std::string_view text, const Skeleton& skeleton,
                                const std::string& source, int max_frames = 0);
+
+/// Writes `rows` (frames x skeleton.channels) as an AMC motion of `skeleton`: a header naming the
+/// skeleton's file, then frames numbered from 1, one line per bone with dofs. Each value is
+/// written in the shortest form that reads back to the same double, so read_amc of the output
+/// returns `rows` exactly. Throws std::invalid_argument when `rows` has not skeleton.channels
+/// columns.
+void write_amc(std::ostream& out, const Skeleton& skeleton,
+               const Eigen::Ref<const ChannelRows>& rows);
 
 }  // namespace mocapseg

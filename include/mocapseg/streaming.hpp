@@ -112,6 +112,8 @@ class StreamingSegmenter {
   [[nodiscard]] int frames() const { return frames_; }
   /// Frames pushed with a non-finite channel value, segmented with that value held.
   [[nodiscard]] int repaired_frames() const { return repaired_frames_; }
+  /// The last pushed frame's channel values as segmented: non-finite ones held (push()).
+  [[nodiscard]] const std::vector<double>& segmented_channels() const { return held_channels_; }
   [[nodiscard]] const StreamParams& params() const { return params_; }
   /// Refinements started so far (each snapshots its neighbourhood: the one per-frame allocation
   /// besides events).

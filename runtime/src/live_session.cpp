@@ -35,6 +35,10 @@ LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
                                 " channels; a live frame holds at most " +
                                 std::to_string(FrameSlot::kMaxChannels));
   frame_latencies_.reserve(1 << 20);  // 2.4 h at 120 fps before the vector ever grows
+  // A minute of frames before the recording grows (doubling: rare, never per frame).
+  if (options_.record)
+    recorded_.reserve(static_cast<std::size_t>(60 * options_.fps) *
+                      static_cast<std::size_t>(channels_));
   if (options_.observer) {
     std::vector<int> parents;
     for (const Bone& bone : skeleton.bones) parents.push_back(bone.parent);
@@ -64,6 +68,11 @@ void LiveSession::finish() {
   wake_.fetch_add(1, std::memory_order_release);
   wake_.notify_one();
   thread_.join();
+}
+
+ChannelRows LiveSession::recorded_frames() const {
+  const auto frames = static_cast<Eigen::Index>(recorded_.size()) / channels_;
+  return Eigen::Map<const ChannelRows>(recorded_.data(), frames, channels_);
 }
 
 SessionStats LiveSession::stats() const {
@@ -103,6 +112,10 @@ void LiveSession::run() noexcept {
 
 void LiveSession::process(const FrameSlot& slot) {
   const auto& events = segmenter_.push({slot.values.data(), slot.number, slot.handed_over});
+  if (options_.record) {
+    const std::vector<double>& segmented = segmenter_.segmented_channels();
+    recorded_.insert(recorded_.end(), segmented.begin(), segmented.end());
+  }
   last_processed_ = steady_seconds();
   frame_latencies_.push_back(last_processed_ - slot.handed_over);
   if (segmenter_.frames() % std::max(options_.observe_every, 1) == 0)

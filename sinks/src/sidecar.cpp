@@ -43,4 +43,27 @@ void write_sidecars(const std::string& folder, const std::string& take, double f
   if (!json || !csv) throw std::runtime_error(base + ".segments.*: cannot write sidecar files");
 }
 
+std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
+                                     const Skeleton& skeleton, const ChannelRows& rows,
+                                     const std::vector<Interval>& segments) {
+  for (const Interval& segment : segments)
+    if (segment.start < 0 || segment.end >= rows.rows() || segment.empty())
+      throw std::invalid_argument("clips of " + take + ": segment " +
+                                  std::to_string(segment.start) + "-" +
+                                  std::to_string(segment.end) + " is not within its " +
+                                  std::to_string(rows.rows()) + " frames");
+  std::filesystem::create_directories(folder);
+  std::vector<std::string> paths;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const std::string name = take + ".segment-" + std::to_string(k) + ".amc";
+    const std::string path = (std::filesystem::path(folder) / name).string();
+    std::ofstream file(path);
+    write_amc(file, skeleton, rows.middleRows(segments[k].start, segments[k].length()));
+    file.close();
+    if (!file) throw std::runtime_error(path + ": cannot write the clip");
+    paths.push_back(path);
+  }
+  return paths;
+}
+
 }  // namespace mocapseg::sinks

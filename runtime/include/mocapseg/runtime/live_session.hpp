@@ -37,6 +37,8 @@ struct SessionOptions {
   int observe_every = 2;  ///< 60 samples a second at 120 fps: a smooth curve, a small cost
   /// The source's capture rate: `stream`'s frame counts (120-fps frames) are scaled to it.
   double fps = kCmuFps;
+  /// Keep every segmented frame's channels, for clips cut at take end (recorded_frames()).
+  bool record = false;
 };
 
 struct SessionStats {
@@ -70,6 +72,9 @@ class LiveSession {
   /// After finish(): the whole take's segmentation.
   [[nodiscard]] std::vector<Interval> segments() const { return segmenter_.segments(); }
   [[nodiscard]] int frames() const { return segmenter_.frames(); }
+  /// After finish(), with SessionOptions::record: the channels of every frame segmented, in
+  /// order (the frames segments() counts; dropped ones are not in it, non-finite values held).
+  [[nodiscard]] ChannelRows recorded_frames() const;
   [[nodiscard]] SessionStats stats() const;
 
  private:
@@ -88,6 +93,7 @@ class LiveSession {
   std::atomic<std::uint64_t> wake_{0};  // bumped per frame and at finish; the consumer waits on it
   std::thread thread_;
   std::vector<double> frame_latencies_;
+  std::vector<double> recorded_;  // SessionOptions::record: frames x channels, row by row
   std::vector<double> event_latencies_;
   std::uint64_t dropped_reported_ = 0;
   sinks::FrameTelemetry telemetry_;  // reused: sampling a frame allocates nothing
