@@ -136,7 +136,9 @@ TEST(LiveNetwork, MvnStreamEndsWithReplaysSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton skeleton = read_asf(asf_path());
   const auto poses = take_poses(skeleton);
-  MvnLive mvn({"--idle", "1.5", "--duration", "60"}, "net_mvn");
+  const auto clips = std::filesystem::temp_directory_path() / "mocapseg_net_mvn_clips";
+  std::filesystem::remove_all(clips);
+  MvnLive mvn({"--idle", "1.5", "--duration", "60", "--clips", clips.string()}, "net_mvn");
   Cli& live = mvn.live;
   ASSERT_FALSE(mvn.port.empty()) << live.err();
   Pacer pacer;
@@ -159,6 +161,15 @@ TEST(LiveNetwork, MvnStreamEndsWithReplaysSegmentation) {
   EXPECT_EQ(streamed["segments"], replay_segments()["segments"]);
   EXPECT_NE(live.err().find(" 0 lost, 0 late, 50 duplicate, 0 rejected"), std::string::npos)
       << live.err();
+  // The take, cut into one AMC clip per segment of the actor's skeleton: every frame once.
+  int clip_frames = 0;
+  std::size_t clip_count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(clips)) {
+    clip_frames += read_amc(entry.path().string(), skeleton).frames();
+    ++clip_count;
+  }
+  EXPECT_EQ(clip_count, streamed["segments"].size());
+  EXPECT_EQ(clip_frames, kFrames);
 }
 
 // A 60 Hz source segmented as if at 120 would have every window last twice its documented
