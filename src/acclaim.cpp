@@ -1,6 +1,5 @@
 #include "mocapseg/acclaim.hpp"
 
-#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -8,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "shortest_number.hpp"
 #include "text_lines.hpp"
 
 namespace mocapseg {
@@ -525,18 +525,14 @@ void write_amc(std::ostream& out, const Skeleton& skeleton,
   out << "#!OML:ASF " << skeleton.source << '\n'
       << ":FULLY-SPECIFIED\n"
       << (degrees ? ":DEGREES\n" : ":RADIANS\n");
-  std::array<char, 32> number{};
   for (Eigen::Index frame = 0; frame < rows.rows(); ++frame) {
     out << frame + 1 << '\n';
     for (const Bone& bone : skeleton.bones) {
       if (bone.dofs.empty()) continue;
       out << bone.name;
       for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
-        const double value = rows(frame, bone.first_channel + static_cast<Eigen::Index>(i));
-        // Shortest round-trip form: a clip read back holds the very values it was cut from.
-        char* first = number.data();
-        const char* last = std::to_chars(first, first + number.size(), value).ptr;
-        out << ' ' << std::string_view(first, static_cast<std::size_t>(last - first));
+        out << ' ';
+        write_shortest(out, rows(frame, bone.first_channel + static_cast<Eigen::Index>(i)));
       }
       out << '\n';
     }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <span>
 
+#include "shortest_number.hpp"
 #include "text_lines.hpp"
 
 namespace mocapseg {
@@ -54,7 +55,7 @@ bool number_prefix(std::string_view token) {
 class BvhParser {
  public:
   BvhParser(std::string_view text, const std::string& source, double metres_per_unit)
-      : text_size_(text.size()), lines_(text), source_(source), metres_per_unit_(metres_per_unit) {}
+      : text_(text), lines_(text), source_(source), metres_per_unit_(metres_per_unit) {}
 
   BvhTake parse() {
     parse_hierarchy();
@@ -190,6 +191,7 @@ class BvhParser {
     if (token == "ROOT") fail("a second ROOT is not supported");
     if (token != "MOTION")
       fail("expected 'MOTION' after the hierarchy, got '" + std::string(token) + "'");
+    hierarchy_ = text_.substr(0, static_cast<std::size_t>(lines_.text().data() - text_.data()));
     if (values_ == 0) fail("the hierarchy declares no CHANNELS, so frames would be empty");
     expect("Frames:", " after MOTION");
     const std::string_view count = required("a frame count after 'Frames:'");
@@ -210,7 +212,7 @@ class BvhParser {
   void read_frames() {
     const auto values = static_cast<std::size_t>(values_);
     // Every value takes at least two characters: a bound on the rows a hostile count can reserve.
-    const auto fitting = text_size_ / (2 * values) + 1;
+    const auto fitting = text_.size() / (2 * values) + 1;
     rows_.reserve(std::min(static_cast<std::size_t>(declared_), fitting) * values);
     std::vector<double> row(values);
     int frames = 0;
@@ -351,6 +353,17 @@ class BvhParser {
     }
     skeleton.channels = channel;
 
+    take.layout.hierarchy = std::string(hierarchy_);
+    take.layout.frame_time = frame_time_;
+    take.layout.file_order.resize(static_cast<std::size_t>(values_));
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      const ParsedJoint& joint = joints_[j];
+      const int first = skeleton.bones[static_cast<std::size_t>(rotation_bone[j])].first_channel;
+      const auto n = static_cast<int>(joint.channels.size());
+      for (int i = 0; i < n; ++i)  // a joint's values are stored reversed (see bvh.hpp)
+        take.layout.file_order[static_cast<std::size_t>(joint.first_value + i)] = first + n - 1 - i;
+    }
+
     Motion& motion = take.motion;
     motion.source = source_;
     motion.warnings = warnings_;
@@ -358,18 +371,14 @@ class BvhParser {
     for (int f = 0; f < frames_; ++f) {
       const double* file_row =
           rows_.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(values_);
-      for (std::size_t j = 0; j < joints_.size(); ++j) {
-        const ParsedJoint& joint = joints_[j];
-        const int first = skeleton.bones[static_cast<std::size_t>(rotation_bone[j])].first_channel;
-        const auto n = static_cast<int>(joint.channels.size());
-        for (int i = 0; i < n; ++i)
-          motion.channels(f, first + n - 1 - i) = file_row[joint.first_value + i];
-      }
+      for (std::size_t v = 0; v < take.layout.file_order.size(); ++v)
+        motion.channels(f, take.layout.file_order[v]) = file_row[v];
     }
     return take;
   }
 
-  std::size_t text_size_;
+  std::string_view text_;
+  std::string_view hierarchy_;  // text_ before the MOTION line
   TextLines lines_;
   std::size_t token_index_ = 0;  // next token of the current line
   std::string source_;
@@ -395,6 +404,24 @@ BvhTake parse_bvh(std::string_view text, const std::string& source, double metre
 
 BvhTake read_bvh(const std::string& path, double metres_per_unit) {
   return parse_bvh(read_text_file(path), path, metres_per_unit);
+}
+
+void write_bvh(std::ostream& out, const BvhLayout& layout,
+               const Eigen::Ref<const ChannelRows>& rows) {
+  const auto values = static_cast<Eigen::Index>(layout.file_order.size());
+  if (rows.cols() != values)
+    throw std::invalid_argument("write_bvh: " + std::to_string(rows.cols()) +
+                                " values a frame for a hierarchy of " + std::to_string(values));
+  out << layout.hierarchy << "MOTION\nFrames: " << rows.rows() << "\nFrame Time: ";
+  write_shortest(out, layout.frame_time);
+  out << '\n';
+  for (Eigen::Index frame = 0; frame < rows.rows(); ++frame) {
+    for (Eigen::Index v = 0; v < values; ++v) {
+      if (v > 0) out << ' ';
+      write_shortest(out, rows(frame, layout.file_order[static_cast<std::size_t>(v)]));
+    }
+    out << '\n';
+  }
 }
 
 }  // namespace mocapseg

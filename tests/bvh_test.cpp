@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include "data_paths.hpp"
@@ -311,6 +312,48 @@ TEST(BvhReader, SharedTakesFeaturesInRange) {
     EXPECT_GT(features.distances.minCoeff(), 0.0) << shared.file;  // no limb end at the root
     EXPECT_LT(features.distances.maxCoeff(), 1.5) << shared.file;  // a person, in metres
   }
+}
+
+}  // namespace
+}  // namespace mocapseg
+
+// The BVH writer: the take's own hierarchy, then its frames in the file's value order.
+namespace mocapseg {
+namespace {
+
+TEST(BvhWriter, WritesTheFileItReadFrameForFrame) {
+  const BvhTake take = parse_bvh(kTinyBvh, "tiny.bvh", 1.0);
+  std::ostringstream written;
+  write_bvh(written, take.layout, take.motion.channels);
+  // The tiny take's values are integers, which the shortest form writes as they were.
+  EXPECT_EQ(written.str(), kTinyBvh);
+}
+
+TEST(BvhWriter, WhatItWritesReadsBackToTheSameTakeAndValues) {
+  const BvhTake take = parse_bvh(kTinyBvh, "tiny.bvh", 1.0);
+  ChannelRows rows = take.motion.channels;
+  rows(1, 0) = 0.1 + 0.2;  // values whose shortest decimal form is long
+  rows(1, 14) = -1.0 / 3.0;
+  std::ostringstream written;
+  write_bvh(written, take.layout, rows.bottomRows(1));
+  const BvhTake back = parse_bvh(written.str(), "clip.bvh", 1.0);
+  ASSERT_EQ(back.motion.frames(), 1);
+  EXPECT_TRUE(back.motion.channels.row(0) == rows.row(1));
+  EXPECT_EQ(back.frame_time, take.frame_time);
+  ASSERT_EQ(back.skeleton.bones.size(), take.skeleton.bones.size());
+  for (std::size_t i = 0; i < take.skeleton.bones.size(); ++i)
+    EXPECT_EQ(back.skeleton.bones[i].name, take.skeleton.bones[i].name);
+  EXPECT_THROW(write_bvh(written, take.layout, ChannelRows::Zero(1, 14)), std::invalid_argument);
+}
+
+TEST(BvhWriter, ASharedTakeReadsBackUnchanged) {
+  REQUIRE_BVH("bvh/131_01.bvh");
+  const BvhTake take = read_bvh(data_path("bvh/131_01.bvh"));
+  std::ostringstream written;
+  write_bvh(written, take.layout, take.motion.channels);
+  const BvhTake back = parse_bvh(written.str(), "written.bvh");
+  EXPECT_TRUE(back.motion.channels == take.motion.channels);
+  EXPECT_EQ(back.frame_time, take.frame_time);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "data_paths.hpp"
 #include "mocapseg/acclaim.hpp"
+#include "mocapseg/bvh.hpp"
 
 namespace mocapseg {
 namespace {
@@ -23,10 +24,8 @@ std::string take_args() {
          testing::data_path("cmu/13_30.amc");
 }
 
-/// The CLI's stdout (and its stderr with `with_stderr`).
-std::string run_capture(const std::string& arguments, bool with_stderr = false) {
-  const std::string redirect = with_stderr ? " 2>&1" : " 2>/dev/null";
-  FILE* pipe = popen((std::string(MOCAPSEG_CLI) + " " + arguments + redirect).c_str(), "r");
+std::string run_capture(const std::string& arguments) {
+  FILE* pipe = popen((std::string(MOCAPSEG_CLI) + " " + arguments + " 2>/dev/null").c_str(), "r");
   std::string output;
   char buffer[4096];
   while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
@@ -96,13 +95,28 @@ TEST(LiveCli, ReplayCutsTheSameClipsAsSegmentEachTheFramesOfItsSegment) {
       offline / ("13_30.segment-" + std::to_string(segments.size()) + ".amc")));
 }
 
-TEST(LiveCli, ClipsOfABvhTakeAreRefusedWithTheReason) {
+TEST(LiveCli, ABvhTakeIsCutIntoBvhClipsOfItsOwnHierarchy) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string bvh = testing::data_path("bvh/131_01.bvh");
-  for (const std::string command : {"segment", "replay --speed max"}) {
+  const BvhTake take = read_bvh(bvh);
+  for (const std::string command : {"segment", "replay --quiet --speed max"}) {
     SCOPED_TRACE(command);
-    const std::string output = run_capture(command + " --clips /tmp/x --bvh " + bvh, true);
-    EXPECT_NE(output.find("is a BVH take"), std::string::npos) << output;
+    const auto folder = std::filesystem::temp_directory_path() / "mocapseg_clips_bvh";
+    std::filesystem::remove_all(folder);
+    (void)run_capture(command + " --clips " + folder.string() + " --bvh " + bvh);
+    // Segment k's clip is the take's frames from where the clips before it end.
+    int start = 0;
+    for (int k = 0;; ++k) {
+      const auto path = folder / ("131_01.segment-" + std::to_string(k) + ".bvh");
+      if (!std::filesystem::exists(path)) break;
+      const BvhTake clip = read_bvh(path.string());
+      ASSERT_LE(start + clip.motion.frames(), take.motion.frames());
+      EXPECT_TRUE(clip.motion.channels ==
+                  take.motion.channels.middleRows(start, clip.motion.frames()));
+      EXPECT_EQ(clip.frame_time, take.frame_time);
+      start += clip.motion.frames();
+    }
+    EXPECT_EQ(start, take.motion.frames()) << "the clips hold every frame once";
   }
 }
 

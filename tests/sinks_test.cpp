@@ -568,7 +568,7 @@ TEST(Clips, EachSegmentBecomesItsOwnMotionOfItsFrames) {
     for (Eigen::Index c = 0; c < take.cols(); ++c) take(f, c) = 10.0 * static_cast<double>(f) + static_cast<double>(c) + 0.25;
   const auto folder = std::filesystem::temp_directory_path() / "mocapseg_clips_unit";
   std::filesystem::remove_all(folder);
-  const auto paths = write_clips(folder.string(), "t", skeleton, take, {{0, 3}, {4, 9}});
+  const auto paths = write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 3}, {4, 9}});
   ASSERT_EQ(paths.size(), 2u);
   EXPECT_EQ(paths[1], (folder / "t.segment-1.amc").string());
   const Motion second = read_amc(paths[1], skeleton);
@@ -580,12 +580,12 @@ TEST(Clips, ASegmentOutsideTheTakeOrAnUnwritableFolderIsAClearError) {
   const Skeleton skeleton = root_only_skeleton();
   const ChannelRows take = ChannelRows::Zero(10, 6);
   const auto folder = std::filesystem::temp_directory_path() / "mocapseg_clips_errors";
-  EXPECT_THROW((void)write_clips(folder.string(), "t", skeleton, take, {{0, 10}}),
+  EXPECT_THROW((void)write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 10}}),
                std::invalid_argument);
   // A file where the folder should be.
   std::filesystem::remove_all(folder);
   std::ofstream(folder.string()) << "not a folder";
-  EXPECT_THROW((void)write_clips(folder.string(), "t", skeleton, take, {{0, 9}}),
+  EXPECT_THROW((void)write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 9}}),
                std::filesystem::filesystem_error);
   std::filesystem::remove_all(folder);
 }

@@ -41,7 +41,6 @@ struct SegmentCommand {
   }
 
   void run() const {
-    if (!clips.empty()) take.require_asf_for_clips();
     const LoadedTake loaded = load_take(take);
     const SegmenterParams params = segmenter.params();
     const Segmentation result = segment_take(loaded.features, at_frame_rate(params, loaded.fps));
@@ -66,7 +65,7 @@ struct SegmentCommand {
                 << '\n';
     }
     if (!clips.empty()) {
-      const auto written = sinks::write_clips(clips, loaded.name, loaded.skeleton,
+      const auto written = sinks::write_clips(clips, loaded.name, clip_format(loaded),
                                               loaded.motion.channels, result.segments);
       std::cerr << "mocapseg: " << loaded.name << ": " << written.size() << " clips in " << clips
                 << '\n';

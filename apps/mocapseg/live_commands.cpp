@@ -227,9 +227,14 @@ void linger(const sinks::ViewServer* view, double seconds) {
 /// end() may come from another thread than the frames (a take trigger's).
 class Takes {
  public:
+  /// `clip_format` writes the take's clips (--clips): AMC of its ASF skeleton, or BVH.
   Takes(const Skeleton& skeleton, runtime::SessionOptions options, sinks::EventFanout& fanout,
-        const OutputOptions& outputs)
-      : skeleton_(skeleton), options_(std::move(options)), fanout_(fanout), outputs_(outputs) {}
+        const OutputOptions& outputs, sinks::ClipFormat clip_format)
+      : options_(std::move(options)),
+        fanout_(fanout),
+        outputs_(outputs),
+        skeleton_(skeleton),
+        clip_format_(std::move(clip_format)) {}
   ~Takes() {
     try {
       end();
@@ -271,7 +276,7 @@ class Takes {
       sinks::write_sidecars(outputs_.out, name_, outputs_.fps, session->segments(),
                      to_json(options_.stream));
     if (!outputs_.clips.empty()) {
-      const auto clips = sinks::write_clips(outputs_.clips, name_, skeleton_,
+      const auto clips = sinks::write_clips(outputs_.clips, name_, clip_format_,
                                             session->recorded_frames(), session->segments());
       std::cerr << "mocapseg: " << name_ << ": " << clips.size() << " clips in " << outputs_.clips
                 << '\n';
@@ -292,10 +297,11 @@ class Takes {
   }
 
  private:
-  const Skeleton& skeleton_;
   const runtime::SessionOptions options_;
   sinks::EventFanout& fanout_;
   const OutputOptions& outputs_;
+  const Skeleton& skeleton_;
+  const sinks::ClipFormat clip_format_;
   std::mutex mutex_;  // guards session_ between the frame thread and begin()/end()
   std::unique_ptr<runtime::LiveSession> session_;
   std::string name_;
@@ -320,7 +326,6 @@ struct ReplayCommand {
 
   void run() {
     std::signal(SIGINT, on_interrupt);
-    if (!outputs.clips.empty()) source.take.require_asf_for_clips();
     replay::ReplayDriver driver = source.open();
     report_warnings(driver.motion());
     stream.segmenter = segmenter.params();
@@ -330,7 +335,7 @@ struct ReplayCommand {
     {
       Takes takes(driver.skeleton(),
                   {stream, outputs.ring, source.overflow_policy(outputs.overflow), "", view},
-                  fanout, outputs);
+                  fanout, outputs, clip_format(source.take, driver.skeleton()));
       takes.begin(source.name());
       driver.start([&](const Frame& frame) { takes.on_frame(frame); });
       wait_for(driver, "replay " + source.name());
@@ -536,7 +541,7 @@ struct LiveCommand {
     {
       Takes takes(source->skeleton(),
                   {stream, outputs.ring, overflow_policy(outputs.overflow, false), "", view},
-                  fanout, outputs);
+                  fanout, outputs, sinks::amc_clips(source->skeleton()));
       std::unique_ptr<drivers::TriggerListener> listener;
       if (trigger.empty()) {
         takes.begin(take);

@@ -25,19 +25,12 @@ struct TakeOptions {
     if (!given()) throw CLI::ValidationError("give a take: --asf and --amc, or --bvh");
   }
   [[nodiscard]] std::string name() const { return take_name(bvh.empty() ? amc : bvh); }
-  /// --clips writes AMC motions, which need the take's ASF skeleton to be read: throws
-  /// CLI::ValidationError for a BVH take.
-  void require_asf_for_clips() const {
-    if (!bvh.empty())
-      throw CLI::ValidationError("--clips writes AMC clips of an ASF skeleton; " + bvh +
-                                 " is a BVH take (use --out for its segments)");
-  }
 };
 
 /// The option --clips DIR, for the commands that cut a take's segments into clips.
 inline void add_clips_option(CLI::App& command, std::string& folder) {
   command.add_option("--clips", folder,
-                     "write each segment as its own AMC clip, <take>.segment-<k>.amc, here");
+                     "write each segment as its own clip, <take>.segment-<k>.amc (or .bvh), here");
 }
 
 /// --asf, --amc and --bvh (which excludes the other two), and --fps. A command that needs a

@@ -28,14 +28,28 @@ LoadedTake load_take(const TakeOptions& options) {
     take.fps = bvh.fps();
     take.skeleton = std::move(bvh.skeleton);
     take.motion = std::move(bvh.motion);
+    take.bvh_layout = std::move(bvh.layout);
   } else {
     take.skeleton = read_asf(options.asf);
     take.motion = read_amc(options.amc, take.skeleton, options.frames);
   }
   if (options.fps > 0) take.fps = options.fps;
+  take.bvh_layout.frame_time = 1.0 / take.fps;  // --fps corrects a file's rate in its clips too
   report_warnings(take.motion);
   take.features = compute_features(take.skeleton, take.motion);
   return take;
+}
+
+sinks::ClipFormat clip_format(const LoadedTake& take) {
+  return take.bvh_layout.file_order.empty() ? sinks::amc_clips(take.skeleton)
+                                            : sinks::bvh_clips(take.bvh_layout);
+}
+
+sinks::ClipFormat clip_format(const TakeOptions& options, const Skeleton& skeleton) {
+  if (options.bvh.empty()) return sinks::amc_clips(skeleton);
+  BvhLayout layout = read_bvh(options.bvh).layout;
+  if (options.fps > 0) layout.frame_time = 1.0 / options.fps;
+  return sinks::bvh_clips(std::move(layout));
 }
 
 std::vector<SuiteEntry> read_suite(const std::string& path) {

@@ -5,7 +5,9 @@
 #include <vector>
 
 #include "mocapseg/acclaim.hpp"
+#include "mocapseg/bvh.hpp"
 #include "mocapseg/features.hpp"
+#include "mocapseg/sinks/sidecar.hpp"
 #include "options.hpp"
 
 namespace mocapseg::cli {
@@ -16,7 +18,13 @@ struct LoadedTake {
   Motion motion;
   TakeFeatures features;
   double fps = kCmuFps;  ///< capture rate: --fps, else a BVH's Frame Time, else CMU's 120
+  BvhLayout bvh_layout;  ///< a BVH take's hierarchy, for its clips (empty for ASF/AMC)
 };
+
+/// How the take's clips are written (--clips): BVH with its own hierarchy, else AMC of its ASF.
+[[nodiscard]] sinks::ClipFormat clip_format(const LoadedTake& take);
+/// The same for a take the replay driver read: `options` say which files, `skeleton` is its.
+[[nodiscard]] sinks::ClipFormat clip_format(const TakeOptions& options, const Skeleton& skeleton);
 
 /// The motion's warnings (a truncated last frame) to stderr, one `mocapseg: warning:` line each.
 void report_warnings(const Motion& motion);

@@ -1,5 +1,6 @@
-// BVH (Biovision hierarchy) reader: the CMU takes as BVH conversions, turned into a Skeleton and
-// Motion so that forward kinematics, features and the segmenters run on them unchanged.
+// BVH (Biovision hierarchy) reader and writer: the CMU takes as BVH conversions, turned into a
+// Skeleton and Motion so that forward kinematics, features and the segmenters run on them
+// unchanged, and frames of such a take written back as a BVH file (clips).
 //
 // Format read: HIERARCHY with one ROOT, nested JOINT and End Site blocks, each with OFFSET and
 // (End Sites excepted) CHANNELS in the joint's own order; then MOTION, `Frames: N`,
@@ -128,11 +129,19 @@ struct BvhJoint {
   int bone = 0;      ///< the Skeleton bone whose distal end is this joint (its Kinematics column)
 };
 
+/// What a BVH file holds besides its frames, to write frames of the take as a BVH file again.
+struct BvhLayout {
+  std::string hierarchy;        ///< the file's text before its MOTION line, verbatim
+  std::vector<int> file_order;  ///< per value of a frame line, its channel in a Motion row
+  double frame_time = 0;        ///< seconds per frame ('Frame Time:')
+};
+
 struct BvhTake {
   Skeleton skeleton;
   Motion motion;                 ///< rows in the Skeleton's channel order (see above)
   double frame_time = 0;         ///< seconds per frame ('Frame Time:')
   std::vector<BvhJoint> joints;  ///< in file order; joints[0] is the ROOT
+  BvhLayout layout;
   [[nodiscard]] double fps() const { return 1.0 / frame_time; }
 };
 
@@ -144,5 +153,13 @@ struct BvhTake {
                                double metres_per_unit = kCmuBvhMetresPerUnit);
 [[nodiscard]] BvhTake parse_bvh(std::string_view text, const std::string& source,
                                 double metres_per_unit = kCmuBvhMetresPerUnit);
+
+/// Writes `rows` (frames in a Motion's channel order) as a BVH file of `layout`'s take: its
+/// hierarchy, then MOTION, the frame count, its Frame Time and one line per frame in the file's
+/// value order. Values are written in the shortest form that reads back to the same double, so
+/// parse_bvh of the output returns `rows` exactly. Throws std::invalid_argument when a row has
+/// not as many values as a frame line.
+void write_bvh(std::ostream& out, const BvhLayout& layout,
+               const Eigen::Ref<const ChannelRows>& rows);
 
 }  // namespace mocapseg

@@ -43,8 +43,21 @@ void write_sidecars(const std::string& folder, const std::string& take, double f
   if (!json || !csv) throw std::runtime_error(base + ".segments.*: cannot write sidecar files");
 }
 
+ClipFormat amc_clips(const Skeleton& skeleton) {
+  return {"amc", [skeleton](std::ostream& out, const Eigen::Ref<const ChannelRows>& rows) {
+            write_amc(out, skeleton, rows);
+          }};
+}
+
+ClipFormat bvh_clips(BvhLayout layout) {
+  return {"bvh", [layout = std::move(layout)](std::ostream& out,
+                                              const Eigen::Ref<const ChannelRows>& rows) {
+            write_bvh(out, layout, rows);
+          }};
+}
+
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
-                                     const Skeleton& skeleton, const ChannelRows& rows,
+                                     const ClipFormat& format, const ChannelRows& rows,
                                      const std::vector<Interval>& segments) {
   for (const Interval& segment : segments)
     if (segment.start < 0 || segment.end >= rows.rows() || segment.empty())
@@ -55,10 +68,10 @@ std::vector<std::string> write_clips(const std::string& folder, const std::strin
   std::filesystem::create_directories(folder);
   std::vector<std::string> paths;
   for (std::size_t k = 0; k < segments.size(); ++k) {
-    const std::string name = take + ".segment-" + std::to_string(k) + ".amc";
+    const std::string name = take + ".segment-" + std::to_string(k) + "." + format.extension;
     const std::string path = (std::filesystem::path(folder) / name).string();
     std::ofstream file(path);
-    write_amc(file, skeleton, rows.middleRows(segments[k].start, segments[k].length()));
+    format.write(file, rows.middleRows(segments[k].start, segments[k].length()));
     file.close();
     if (!file) throw std::runtime_error(path + ": cannot write the clip");
     paths.push_back(path);

@@ -1,14 +1,17 @@
 // The per-take files an editing tool imports: the segments as JSON and as CSV (0-based frames,
-// start and end inclusive), and each segment cut out as its own AMC clip. `--out` and `--clips`
+// start and end inclusive), and each segment cut out as its own motion clip. `--out` and `--clips`
 // write them at take end; the live view serves the same sidecar bytes.
 #pragma once
 
+#include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "mocapseg/acclaim.hpp"
+#include "mocapseg/bvh.hpp"
 #include "mocapseg/types.hpp"
 
 namespace mocapseg::sinks {
@@ -23,13 +26,23 @@ namespace mocapseg::sinks {
 void write_sidecars(const std::string& folder, const std::string& take, double fps,
                     const std::vector<Interval>& segments, const nlohmann::json& params);
 
-/// Writes each segment of a take as its own AMC motion of `skeleton`,
-/// <folder>/<take>.segment-<k>.amc (k from 0, the sidecars' segment number; frames renumbered
-/// from 1), cut from `rows`, the take's frames (creating the folder). Returns the paths, in
-/// segment order. Throws std::invalid_argument when a segment lies outside `rows`,
-/// std::runtime_error naming the file when it cannot be written.
+/// How a take's frames are written as a motion file: its extension and its writer.
+struct ClipFormat {
+  std::string extension;  ///< "amc" or "bvh"
+  std::function<void(std::ostream&, const Eigen::Ref<const ChannelRows>&)> write;
+};
+/// AMC motions of `skeleton` (write_amc): read them with the take's ASF.
+[[nodiscard]] ClipFormat amc_clips(const Skeleton& skeleton);
+/// BVH files with the take's own hierarchy (write_bvh).
+[[nodiscard]] ClipFormat bvh_clips(BvhLayout layout);
+
+/// Writes each segment of a take as its own motion file, <folder>/<take>.segment-<k>.<ext>
+/// (k from 0, the sidecars' segment number; frames renumbered from 1), cut from `rows`, the
+/// take's frames (creating the folder). Returns the paths, in segment order. Throws
+/// std::invalid_argument when a segment lies outside `rows`, std::runtime_error naming the file
+/// when it cannot be written.
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
-                                     const Skeleton& skeleton, const ChannelRows& rows,
+                                     const ClipFormat& format, const ChannelRows& rows,
                                      const std::vector<Interval>& segments);
 
 }  // namespace mocapseg::sinks
