@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -118,6 +119,31 @@ TEST(LiveCli, ABvhTakeIsCutIntoBvhClipsOfItsOwnHierarchy) {
     }
     EXPECT_EQ(start, take.motion.frames()) << "the clips hold every frame once";
   }
+}
+
+TEST(LiveCli, FilesThatCannotBeWrittenAreNamedWhileEventsAndOtherFilesAreKept) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto temp = std::filesystem::temp_directory_path();
+  const auto blocker = temp / "mocapseg_not_a_folder";  // a file where a folder should be
+  const auto clips = temp / "mocapseg_clips_kept";
+  std::filesystem::remove_all(blocker);
+  std::filesystem::remove_all(clips);
+  std::ofstream(blocker.string()) << "a file\n";
+  const auto out = temp / "mocapseg_unwritable.out", err = temp / "mocapseg_unwritable.err";
+  const int status = std::system((std::string(MOCAPSEG_CLI) + " replay --speed max --to 599" +
+                                  take_args() + " --out " + (blocker / "sidecars").string() +
+                                  " --clips " + clips.string() + " > " + out.string() + " 2> " +
+                                  err.string())
+                                     .c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_NE(WEXITSTATUS(status), 0) << "a file asked for and not written is an error";
+  std::ifstream events(out);
+  const std::string lines(std::istreambuf_iterator<char>(events), {});
+  EXPECT_EQ(last_line(lines)["type"], "end") << "every event is out";
+  std::ifstream messages(err);
+  const std::string stderr_text(std::istreambuf_iterator<char>(messages), {});
+  EXPECT_NE(stderr_text.find(blocker.string()), std::string::npos) << stderr_text;
+  EXPECT_TRUE(std::filesystem::exists(clips / "13_30.segment-0.amc")) << "the clips are written";
 }
 
 TEST(LiveCli, KilledMidTakeLeavesALogWhoseEveryLineParses) {

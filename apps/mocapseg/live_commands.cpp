@@ -273,14 +273,17 @@ class Takes {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     if (!outputs_.out.empty())
-      sinks::write_sidecars(outputs_.out, name_, outputs_.fps, session->segments(),
-                     to_json(options_.stream));
-    if (!outputs_.clips.empty()) {
-      const auto clips = sinks::write_clips(outputs_.clips, name_, clip_format_,
-                                            session->recorded_frames(), session->segments());
-      std::cerr << "mocapseg: " << name_ << ": " << clips.size() << " clips in " << outputs_.clips
-                << '\n';
-    }
+      attempt([&] {
+        sinks::write_sidecars(outputs_.out, name_, outputs_.fps, session->segments(),
+                              to_json(options_.stream));
+      });
+    if (!outputs_.clips.empty())
+      attempt([&] {
+        const auto clips = sinks::write_clips(outputs_.clips, name_, clip_format_,
+                                              session->recorded_frames(), session->segments());
+        std::cerr << "mocapseg: " << name_ << ": " << clips.size() << " clips in "
+                  << outputs_.clips << '\n';
+      });
     const runtime::SessionStats stats = session->stats();
     std::cerr << "mocapseg: " << name_ << ": " << stats.frames_processed << " frames in "
               << seconds << " s, " << stats.frames_dropped << " dropped, "
@@ -296,7 +299,27 @@ class Takes {
     if (session_) session_->on_frame(frame);
   }
 
+  /// Throws when some take's sidecars or clips could not be written (each failure was reported
+  /// when it happened), so that the command ends with an error status.
+  void throw_if_outputs_failed() const {
+    if (outputs_failed_.load())
+      throw std::runtime_error("some take's files could not be written (see above)");
+  }
+
  private:
+  /// Writes one of a take's files. A failure is reported and remembered, not thrown: the take's
+  /// events are out already, its other files and the takes after it still get written (end()
+  /// may run on a take trigger's thread).
+  template <typename Write>
+  void attempt(Write write) noexcept {
+    try {
+      write();
+    } catch (const std::exception& e) {
+      std::cerr << "mocapseg: " << name_ << ": " << e.what() << '\n';
+      outputs_failed_.store(true);
+    }
+  }
+
   const runtime::SessionOptions options_;
   sinks::EventFanout& fanout_;
   const OutputOptions& outputs_;
@@ -306,6 +329,7 @@ class Takes {
   std::unique_ptr<runtime::LiveSession> session_;
   std::string name_;
   std::chrono::steady_clock::time_point started_;
+  std::atomic<bool> outputs_failed_{false};
 };
 
 struct ReplayCommand {
@@ -341,6 +365,7 @@ struct ReplayCommand {
       wait_for(driver, "replay " + source.name());
       throw_if_failed(driver, "replay " + source.name());
       takes.end();
+      takes.throw_if_outputs_failed();
     }
     fanout.stop();
     linger(view.get(), outputs.view_linger);
@@ -566,6 +591,7 @@ struct LiveCommand {
       if (listener) listener->stop();
       takes.end();
       report(*source);
+      takes.throw_if_outputs_failed();
     }
     fanout.stop();
     linger(view.get(), outputs.view_linger);
