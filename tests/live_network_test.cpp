@@ -246,7 +246,8 @@ TEST(LiveNetwork, TakeTriggersSplitALiveStreamIntoNamedTakes) {
   std::filesystem::remove_all(folder);
   Cli live(
       {"live", "--mvn", "127.0.0.1:0", "--mapping", "skeleton", "--asf", asf_path(), "--trigger",
-       "127.0.0.1:0", "--out", folder.string(), "--idle", "1.5", "--duration", "60"},
+       "127.0.0.1:0", "--out", folder.string(), "--clips", folder.string(), "--idle", "1.5",
+       "--duration", "60"},
       "net_trigger");
   const std::string port = live.wait_for_stderr(std::regex("MVN on 127.0.0.1:(\\d+)"), 30s);
   const std::string trigger = live.wait_for_stderr(std::regex("triggers on 127.0.0.1:(\\d+)"), 30s);
@@ -289,8 +290,12 @@ TEST(LiveNetwork, TakeTriggersSplitALiveStreamIntoNamedTakes) {
     EXPECT_EQ(end["frames"], 300);
     EXPECT_EQ(end["segments"].back()["end"], 299);  // each take starts again at frame 0
   }
-  for (const std::string take : {"jacks", "twist"})
+  for (const std::string take : {"jacks", "twist"}) {
     EXPECT_TRUE(std::filesystem::exists(folder / (take + ".segments.json"))) << take;
+    // Each take's clips hold its own 300 frames (its segments: one, 2.5 s being short).
+    const Motion clip = read_amc((folder / (take + ".segment-0.amc")).string(), skeleton);
+    EXPECT_EQ(clip.frames(), 300) << take;
+  }
 }
 
 /// A NatNet server on loopback: answers NAT_CONNECT and NAT_REQUEST_MODELDEF like Motive, with
