@@ -299,7 +299,6 @@ class BvhParser {
 
   BvhTake build() const {
     BvhTake take;
-    take.frame_time = frame_time_;
     Skeleton& skeleton = take.skeleton;
     skeleton.name = std::filesystem::path(source_).stem().string();
     skeleton.source = source_;

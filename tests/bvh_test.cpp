@@ -92,7 +92,7 @@ void expect_parse_error(const std::string& text, int line, const std::string& me
 
 TEST(BvhReader, TinyTakeStructure) {
   const BvhTake take = parse_bvh(kTinyBvh, "tiny.bvh", 1.0);
-  EXPECT_DOUBLE_EQ(take.frame_time, 0.01);
+  EXPECT_DOUBLE_EQ(take.frame_time(), 0.01);
   EXPECT_DOUBLE_EQ(take.fps(), 100.0);
   EXPECT_TRUE(take.motion.warnings.empty());  // 100 fps is a rate, not a fault
   ASSERT_EQ(take.motion.frames(), 2);
@@ -185,7 +185,7 @@ TEST(BvhReader, MixedLineEndsAndLayout) {
       "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\r\n10 20 30 90 0 0 90 90 0 0 0 90 0 0 0";
   const BvhTake mixed = parse_bvh(text, "mixed.bvh", 1.0);
   const BvhTake plain = parse_bvh(kTinyBvh, "tiny.bvh", 1.0);
-  EXPECT_DOUBLE_EQ(mixed.frame_time, 0.01);
+  EXPECT_DOUBLE_EQ(mixed.frame_time(), 0.01);
   ASSERT_EQ(mixed.skeleton.bones.size(), plain.skeleton.bones.size());
   EXPECT_EQ(mixed.motion.channels, plain.motion.channels);
   for (std::size_t i = 0; i < plain.skeleton.bones.size(); ++i) {
@@ -261,7 +261,7 @@ TEST(BvhReader, SharedTakesParse) {
     REQUIRE_BVH(shared.file);
     const BvhTake take = read_bvh(data_path(shared.file));
     EXPECT_EQ(take.motion.frames(), shared.frames) << shared.file;
-    EXPECT_NEAR(take.frame_time, 0.0083333, 1e-12) << shared.file;
+    EXPECT_NEAR(take.frame_time(), 0.0083333, 1e-12) << shared.file;
     EXPECT_NEAR(take.fps(), 120.0, 0.001) << shared.file;
     EXPECT_TRUE(take.motion.warnings.empty()) << shared.file;
     EXPECT_EQ(take.joints.size(), 31U) << shared.file;  // CMU's 31 joints
@@ -339,7 +339,7 @@ TEST(BvhWriter, WhatItWritesReadsBackToTheSameTakeAndValues) {
   const BvhTake back = parse_bvh(written.str(), "clip.bvh", 1.0);
   ASSERT_EQ(back.motion.frames(), 1);
   EXPECT_TRUE(back.motion.channels.row(0) == rows.row(1));
-  EXPECT_EQ(back.frame_time, take.frame_time);
+  EXPECT_EQ(back.frame_time(), take.frame_time());
   ASSERT_EQ(back.skeleton.bones.size(), take.skeleton.bones.size());
   for (std::size_t i = 0; i < take.skeleton.bones.size(); ++i)
     EXPECT_EQ(back.skeleton.bones[i].name, take.skeleton.bones[i].name);
@@ -353,7 +353,7 @@ TEST(BvhWriter, ASharedTakeReadsBackUnchanged) {
   write_bvh(written, take.layout, take.motion.channels);
   const BvhTake back = parse_bvh(written.str(), "written.bvh");
   EXPECT_TRUE(back.motion.channels == take.motion.channels);
-  EXPECT_EQ(back.frame_time, take.frame_time);
+  EXPECT_EQ(back.frame_time(), take.frame_time());
 }
 
 }  // namespace

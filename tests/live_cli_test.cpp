@@ -114,7 +114,7 @@ TEST(LiveCli, ABvhTakeIsCutIntoBvhClipsOfItsOwnHierarchy) {
       ASSERT_LE(start + clip.motion.frames(), take.motion.frames());
       EXPECT_TRUE(clip.motion.channels ==
                   take.motion.channels.middleRows(start, clip.motion.frames()));
-      EXPECT_EQ(clip.frame_time, take.frame_time);
+      EXPECT_EQ(clip.frame_time(), take.frame_time());
       start += clip.motion.frames();
     }
     EXPECT_EQ(start, take.motion.frames()) << "the clips hold every frame once";

@@ -139,10 +139,10 @@ struct BvhLayout {
 struct BvhTake {
   Skeleton skeleton;
   Motion motion;                 ///< rows in the Skeleton's channel order (see above)
-  double frame_time = 0;         ///< seconds per frame ('Frame Time:')
   std::vector<BvhJoint> joints;  ///< in file order; joints[0] is the ROOT
-  BvhLayout layout;
-  [[nodiscard]] double fps() const { return 1.0 / frame_time; }
+  BvhLayout layout;              ///< its hierarchy text, value order and Frame Time
+  [[nodiscard]] double frame_time() const { return layout.frame_time; }
+  [[nodiscard]] double fps() const { return 1.0 / layout.frame_time; }
 };
 
 /// Reads a BVH file. Throws ParseError on malformed content, std::runtime_error when the file
