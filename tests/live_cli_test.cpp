@@ -67,33 +67,41 @@ TEST(LiveCli, ReplayWritesSidecarsWhenTheTakeEnds) {
   EXPECT_EQ(header, "take,fps,segment,start,end,status,revision");
 }
 
-TEST(LiveCli, ReplayCutsTheSameClipsAsSegmentEachTheFramesOfItsSegment) {
+TEST(LiveCli, ReplayAndStreamCutTheSameClipsAsSegmentEachTheFramesOfItsSegment) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const auto offline = std::filesystem::temp_directory_path() / "mocapseg_clips_segment";
-  const auto replayed = std::filesystem::temp_directory_path() / "mocapseg_clips_replay";
   std::filesystem::remove_all(offline);
-  std::filesystem::remove_all(replayed);
   const auto segmentation =
       nlohmann::json::parse(run_capture("segment --clips " + offline.string() + take_args()));
-  (void)run_capture("replay --quiet --speed max --clips " + replayed.string() + take_args());
   const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
   const Motion take = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
   const auto& segments = segmentation["segments"];
   ASSERT_GE(segments.size(), 2u);
   for (std::size_t k = 0; k < segments.size(); ++k) {
     SCOPED_TRACE("segment " + std::to_string(k));
-    const std::string name = "13_30.segment-" + std::to_string(k) + ".amc";
-    const Motion clip = read_amc((offline / name).string(), skeleton);
+    const Motion clip = read_amc(
+        (offline / ("13_30.segment-" + std::to_string(k) + ".amc")).string(), skeleton);
     const int start = segments[k]["start"], end = segments[k]["end"];
     ASSERT_EQ(clip.frames(), end - start + 1);
     EXPECT_TRUE(clip.channels == take.channels.middleRows(start, clip.frames()));
-    std::ifstream a(offline / name), b(replayed / name);
-    ASSERT_TRUE(b) << "replay wrote no " << name;
-    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}),
-              std::string(std::istreambuf_iterator<char>(b), {}));
   }
   EXPECT_FALSE(std::filesystem::exists(
       offline / ("13_30.segment-" + std::to_string(segments.size()) + ".amc")));
+  // The stream ends with the offline segmentation, so its clips are the same bytes.
+  for (const std::string command : {"replay --quiet --speed max", "stream"}) {
+    SCOPED_TRACE(command);
+    const auto streamed = std::filesystem::temp_directory_path() / "mocapseg_clips_streamed";
+    std::filesystem::remove_all(streamed);
+    (void)run_capture(command + " --clips " + streamed.string() + take_args());
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      const std::string name = "13_30.segment-" + std::to_string(k) + ".amc";
+      std::ifstream a(offline / name), b(streamed / name);
+      ASSERT_TRUE(b) << "no " << name;
+      EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}),
+                std::string(std::istreambuf_iterator<char>(b), {}))
+          << name;
+    }
+  }
 }
 
 TEST(LiveCli, ABvhTakeIsCutIntoBvhClipsOfItsOwnHierarchy) {

@@ -10,7 +10,6 @@
 #include "mocapseg/percentile.hpp"
 #include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
-#include "mocapseg/sinks/sidecar.hpp"
 #include "mocapseg/streaming.hpp"
 #include "mocapseg/svg_plot.hpp"
 #include "options.hpp"
@@ -64,12 +63,7 @@ struct SegmentCommand {
       std::cout << segmentation_json(loaded.name, loaded.fps, result, to_json(params)).dump()
                 << '\n';
     }
-    if (!clips.empty()) {
-      const auto written = sinks::write_clips(clips, loaded.name, clip_format(loaded),
-                                              loaded.motion.channels, result.segments);
-      std::cerr << "mocapseg: " << loaded.name << ": " << written.size() << " clips in " << clips
-                << '\n';
-    }
+    if (!clips.empty()) write_take_clips(clips, loaded, result.segments);
   }
 };
 
@@ -250,6 +244,7 @@ struct StreamCommand {
   TakeOptions take;
   SegmenterOptions segmenter;
   StreamParams stream;
+  std::string clips;
 
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand(
@@ -258,6 +253,7 @@ struct StreamCommand {
     add_take_options(*c, take);
     segmenter.add_to(*c);
     add_stream_options(*c, stream);
+    add_clips_option(*c, clips);
     c->callback([this] { run(); });
   }
 
@@ -283,6 +279,7 @@ struct StreamCommand {
                        .dump()
                 << '\n';
     }
+    if (!clips.empty()) write_take_clips(clips, loaded, segmenter_stream.segments());
   }
 };
 

@@ -279,10 +279,8 @@ class Takes {
       });
     if (!outputs_.clips.empty())
       attempt([&] {
-        const auto clips = sinks::write_clips(outputs_.clips, name_, clip_format_,
-                                              session->recorded_frames(), session->segments());
-        std::cerr << "mocapseg: " << name_ << ": " << clips.size() << " clips in "
-                  << outputs_.clips << '\n';
+        write_take_clips(outputs_.clips, name_, clip_format_, session->recorded_frames(),
+                    session->segments());
       });
     const runtime::SessionStats stats = session->stats();
     std::cerr << "mocapseg: " << name_ << ": " << stats.frames_processed << " frames in "

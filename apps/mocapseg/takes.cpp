@@ -45,6 +45,18 @@ sinks::ClipFormat clip_format(const LoadedTake& take) {
                                             : sinks::bvh_clips(take.bvh_layout);
 }
 
+void write_take_clips(const std::string& folder, const std::string& take,
+                 const sinks::ClipFormat& format, const ChannelRows& rows,
+                 const std::vector<Interval>& segments) {
+  const auto written = sinks::write_clips(folder, take, format, rows, segments);
+  std::cerr << "mocapseg: " << take << ": " << written.size() << " clips in " << folder << '\n';
+}
+
+void write_take_clips(const std::string& folder, const LoadedTake& take,
+                 const std::vector<Interval>& segments) {
+  write_take_clips(folder, take.name, clip_format(take), take.motion.channels, segments);
+}
+
 sinks::ClipFormat clip_format(const TakeOptions& options, const Skeleton& skeleton) {
   if (options.bvh.empty()) return sinks::amc_clips(skeleton);
   BvhLayout layout = read_bvh(options.bvh).layout;

@@ -23,6 +23,14 @@ struct LoadedTake {
 
 /// How the take's clips are written (--clips): BVH with its own hierarchy, else AMC of its ASF.
 [[nodiscard]] sinks::ClipFormat clip_format(const LoadedTake& take);
+/// Writes a take's clips of `segments`, cut from `rows`, into `folder` (sinks::write_clips),
+/// and says how many on stderr.
+void write_take_clips(const std::string& folder, const std::string& take,
+                 const sinks::ClipFormat& format, const ChannelRows& rows,
+                 const std::vector<Interval>& segments);
+/// The same for a take read from its files, in the format it was read in.
+void write_take_clips(const std::string& folder, const LoadedTake& take,
+                 const std::vector<Interval>& segments);
 /// The same for a take the replay driver read: `options` say which files, `skeleton` is its.
 [[nodiscard]] sinks::ClipFormat clip_format(const TakeOptions& options, const Skeleton& skeleton);
 
