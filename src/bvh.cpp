@@ -191,7 +191,8 @@ class BvhParser {
     if (token == "ROOT") fail("a second ROOT is not supported");
     if (token != "MOTION")
       fail("expected 'MOTION' after the hierarchy, got '" + std::string(token) + "'");
-    hierarchy_ = text_.substr(0, static_cast<std::size_t>(lines_.text().data() - text_.data()));
+    // Up to the keyword itself, which may share a line with the hierarchy's last brace.
+    hierarchy_ = text_.substr(0, static_cast<std::size_t>(token.data() - text_.data()));
     if (values_ == 0) fail("the hierarchy declares no CHANNELS, so frames would be empty");
     expect("Frames:", " after MOTION");
     const std::string_view count = required("a frame count after 'Frames:'");

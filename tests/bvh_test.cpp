@@ -346,6 +346,19 @@ TEST(BvhWriter, WhatItWritesReadsBackToTheSameTakeAndValues) {
   EXPECT_THROW(write_bvh(written, take.layout, ChannelRows::Zero(1, 14)), std::invalid_argument);
 }
 
+TEST(BvhWriter, KeepsAHierarchyWhoseLastBraceSharesTheMotionLine) {
+  std::string text = kTinyBvh;
+  const std::size_t motion = text.find("}\nMOTION");
+  text.replace(motion, 8, "} MOTION");
+  const BvhTake take = parse_bvh(text, "shared-line.bvh", 1.0);
+  std::ostringstream written;
+  write_bvh(written, take.layout, take.motion.channels);
+  EXPECT_EQ(written.str().substr(0, motion + 2), text.substr(0, motion + 2));
+  const BvhTake back = parse_bvh(written.str(), "written.bvh", 1.0);
+  EXPECT_TRUE(back.motion.channels == take.motion.channels);
+  EXPECT_EQ(back.skeleton.bones.size(), take.skeleton.bones.size());
+}
+
 TEST(BvhWriter, ASharedTakeReadsBackUnchanged) {
   REQUIRE_BVH("bvh/131_01.bvh");
   const BvhTake take = read_bvh(data_path("bvh/131_01.bvh"));

@@ -131,7 +131,7 @@ struct BvhJoint {
 
 /// What a BVH file holds besides its frames, to write frames of the take as a BVH file again.
 struct BvhLayout {
-  std::string hierarchy;        ///< the file's text before its MOTION line, verbatim
+  std::string hierarchy;        ///< the file's text before its MOTION keyword, verbatim
   std::vector<int> file_order;  ///< per value of a frame line, its channel in a Motion row
   double frame_time = 0;        ///< seconds per frame ('Frame Time:')
 };
