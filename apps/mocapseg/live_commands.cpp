@@ -357,7 +357,7 @@ struct ReplayCommand {
     {
       Takes takes(driver.skeleton(),
                   {stream, outputs.ring, source.overflow_policy(outputs.overflow), "", view},
-                  fanout, outputs, clip_format(source.take, driver.skeleton()));
+                  fanout, outputs, clip_format(driver.skeleton(), driver.bvh_layout()));
       takes.begin(source.name());
       driver.start([&](const Frame& frame) { takes.on_frame(frame); });
       wait_for(driver, "replay " + source.name());

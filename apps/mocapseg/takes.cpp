@@ -33,20 +33,21 @@ LoadedTake load_take(const TakeOptions& options) {
     take.skeleton = read_asf(options.asf);
     take.motion = read_amc(options.amc, take.skeleton, options.frames);
   }
-  if (options.fps > 0) take.fps = options.fps;
-  take.bvh_layout.frame_time = 1.0 / take.fps;  // --fps corrects a file's rate in its clips too
+  if (options.fps > 0) {
+    take.fps = options.fps;
+    take.bvh_layout.frame_time = 1.0 / options.fps;  // a given rate corrects the file's in clips
+  }
   report_warnings(take.motion);
   take.features = compute_features(take.skeleton, take.motion);
   return take;
 }
 
-sinks::ClipFormat clip_format(const LoadedTake& take) {
-  return take.bvh_layout.file_order.empty() ? sinks::amc_clips(take.skeleton)
-                                            : sinks::bvh_clips(take.bvh_layout);
+sinks::ClipFormat clip_format(const Skeleton& skeleton, const BvhLayout& bvh_layout) {
+  return bvh_layout.file_order.empty() ? sinks::amc_clips(skeleton) : sinks::bvh_clips(bvh_layout);
 }
 
 void write_take_clips(const std::string& folder, const std::string& take,
-                 const sinks::ClipFormat& format, const ChannelRows& rows,
+                 const sinks::ClipFormat& format, const Eigen::Ref<const ChannelRows>& rows,
                  const std::vector<Interval>& segments) {
   const auto written = sinks::write_clips(folder, take, format, rows, segments);
   std::cerr << "mocapseg: " << take << ": " << written.size() << " clips in " << folder << '\n';
@@ -54,14 +55,8 @@ void write_take_clips(const std::string& folder, const std::string& take,
 
 void write_take_clips(const std::string& folder, const LoadedTake& take,
                  const std::vector<Interval>& segments) {
-  write_take_clips(folder, take.name, clip_format(take), take.motion.channels, segments);
-}
-
-sinks::ClipFormat clip_format(const TakeOptions& options, const Skeleton& skeleton) {
-  if (options.bvh.empty()) return sinks::amc_clips(skeleton);
-  BvhLayout layout = read_bvh(options.bvh).layout;
-  if (options.fps > 0) layout.frame_time = 1.0 / options.fps;
-  return sinks::bvh_clips(std::move(layout));
+  write_take_clips(folder, take.name, clip_format(take.skeleton, take.bvh_layout),
+                   take.motion.channels, segments);
 }
 
 std::vector<SuiteEntry> read_suite(const std::string& path) {

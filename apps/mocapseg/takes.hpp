@@ -21,18 +21,18 @@ struct LoadedTake {
   BvhLayout bvh_layout;  ///< a BVH take's hierarchy, for its clips (empty for ASF/AMC)
 };
 
-/// How the take's clips are written (--clips): BVH with its own hierarchy, else AMC of its ASF.
-[[nodiscard]] sinks::ClipFormat clip_format(const LoadedTake& take);
+/// How a take's clips are written (--clips): BVH with its own hierarchy when it came from one
+/// (`bvh_layout` not empty), else AMC of its ASF skeleton.
+[[nodiscard]] sinks::ClipFormat clip_format(const Skeleton& skeleton,
+                                            const BvhLayout& bvh_layout);
 /// Writes a take's clips of `segments`, cut from `rows`, into `folder` (sinks::write_clips),
 /// and says how many on stderr.
 void write_take_clips(const std::string& folder, const std::string& take,
-                 const sinks::ClipFormat& format, const ChannelRows& rows,
+                 const sinks::ClipFormat& format, const Eigen::Ref<const ChannelRows>& rows,
                  const std::vector<Interval>& segments);
 /// The same for a take read from its files, in the format it was read in.
 void write_take_clips(const std::string& folder, const LoadedTake& take,
                  const std::vector<Interval>& segments);
-/// The same for a take the replay driver read: `options` say which files, `skeleton` is its.
-[[nodiscard]] sinks::ClipFormat clip_format(const TakeOptions& options, const Skeleton& skeleton);
 
 /// The motion's warnings (a truncated last frame) to stderr, one `mocapseg: warning:` line each.
 void report_warnings(const Motion& motion);

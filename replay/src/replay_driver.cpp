@@ -45,10 +45,12 @@ std::string lower_extension(const std::string& path) {
 
 }  // namespace
 
-ReplayDriver::ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options)
+ReplayDriver::ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options,
+                           BvhLayout bvh_layout)
     : skeleton_(std::move(skeleton)),
       motion_(std::move(motion)),
       options_(checked(options, skeleton_, motion_)),
+      bvh_layout_(std::move(bvh_layout)),
       pacing_errors_(static_cast<std::size_t>(options_.to - options_.from + 1)) {}
 
 ReplayDriver::~ReplayDriver() { stop(); }
@@ -150,8 +152,12 @@ ReplayDriver open_take(const std::string& skeleton_or_bvh, const std::string& am
       throw std::invalid_argument("replay: a BVH file holds its own motion; got also '" + amc +
                                   "'");
     BvhTake take = read_bvh(skeleton_or_bvh);
-    if (options.fps == 0) options.fps = take.fps();
-    return ReplayDriver(std::move(take.skeleton), std::move(take.motion), options);
+    if (options.fps == 0)
+      options.fps = take.fps();
+    else
+      take.layout.frame_time = 1.0 / options.fps;  // a given rate corrects the file's in clips
+    return ReplayDriver(std::move(take.skeleton), std::move(take.motion), options,
+                        std::move(take.layout));
   }
   if (extension == ".asf") {
     if (amc.empty())

@@ -70,7 +70,7 @@ void LiveSession::finish() {
   thread_.join();
 }
 
-ChannelRows LiveSession::recorded_frames() const {
+Eigen::Map<const ChannelRows> LiveSession::recorded_frames() const {
   const auto frames = static_cast<Eigen::Index>(recorded_.size()) / channels_;
   return Eigen::Map<const ChannelRows>(recorded_.data(), frames, channels_);
 }

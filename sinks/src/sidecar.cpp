@@ -57,7 +57,8 @@ ClipFormat bvh_clips(BvhLayout layout) {
 }
 
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
-                                     const ClipFormat& format, const ChannelRows& rows,
+                                     const ClipFormat& format,
+                                     const Eigen::Ref<const ChannelRows>& rows,
                                      const std::vector<Interval>& segments) {
   for (const Interval& segment : segments)
     if (segment.start < 0 || segment.end >= rows.rows() || segment.empty())

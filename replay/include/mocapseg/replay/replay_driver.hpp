@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "mocapseg/acclaim.hpp"
+#include "mocapseg/bvh.hpp"
 #include "mocapseg/frame_source.hpp"
 #include "mocapseg/source_thread.hpp"
 #include "mocapseg/streaming.hpp"
@@ -39,7 +40,9 @@ class ReplayDriver final : public FrameSource {
  public:
   /// Throws std::invalid_argument for options out of range (an empty range, speed outside
   /// 0.25 .. 16 and not 0, fps not positive) or a motion whose rows do not match the skeleton.
-  ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options = {});
+  /// `bvh_layout`: the BVH file the take came from (empty for ASF/AMC), to write its frames back.
+  ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options = {},
+               BvhLayout bvh_layout = {});
   ~ReplayDriver() override;  ///< stop()s a running replay
 
   ReplayDriver(const ReplayDriver&) = delete;
@@ -66,6 +69,9 @@ class ReplayDriver final : public FrameSource {
   [[nodiscard]] const Skeleton& skeleton() const override { return skeleton_; }
   [[nodiscard]] const Motion& motion() const { return motion_; }
   [[nodiscard]] const ReplayOptions& options() const { return options_; }
+  /// A BVH take's hierarchy, value order and Frame Time (1 / options().fps when that was given);
+  /// empty for ASF/AMC.
+  [[nodiscard]] const BvhLayout& bvh_layout() const { return bvh_layout_; }
 
  private:
   void run(const Callback& callback) noexcept;
@@ -75,6 +81,7 @@ class ReplayDriver final : public FrameSource {
   Skeleton skeleton_;
   Motion motion_;
   ReplayOptions options_;
+  BvhLayout bvh_layout_;
   std::vector<double> pacing_errors_;  // one per frame of the range, allocated once
   std::size_t recorded_ = 0;           // entries of pacing_errors_ written
 

@@ -74,7 +74,8 @@ class LiveSession {
   [[nodiscard]] int frames() const { return segmenter_.frames(); }
   /// After finish(), with SessionOptions::record: the channels of every frame segmented, in
   /// order (the frames segments() counts; dropped ones are not in it, non-finite values held).
-  [[nodiscard]] ChannelRows recorded_frames() const;
+  /// A view of the session's recording, valid while the session lives.
+  [[nodiscard]] Eigen::Map<const ChannelRows> recorded_frames() const;
   [[nodiscard]] SessionStats stats() const;
 
  private:

@@ -42,7 +42,8 @@ struct ClipFormat {
 /// std::invalid_argument when a segment lies outside `rows`, std::runtime_error naming the file
 /// when it cannot be written.
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
-                                     const ClipFormat& format, const ChannelRows& rows,
+                                     const ClipFormat& format,
+                                     const Eigen::Ref<const ChannelRows>& rows,
                                      const std::vector<Interval>& segments);
 
 }  // namespace mocapseg::sinks
