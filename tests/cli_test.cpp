@@ -269,6 +269,25 @@ TEST(Cli, SplicedTakesAreWholePiecesOfTheirSourceWithTruthAtTheSplices) {
   EXPECT_NE(run.output.find("splice_86_01_00"), std::string::npos) << run.output;
 }
 
+// A suite names files, not rates: --fps and --frames apply to each of its takes, as they do to
+// the one take of --asf/--amc (until 2026-12-18 `eval --suite` ignored both).
+TEST(Cli, EvalSuiteAppliesTheRateAndFrameCountToEachTake) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string amc = testing::data_path("cmu/13_30.amc");
+  const std::string truth = testing::data_path("truth/13_30.txt");
+  const std::string suite = write_temp(
+      "rate_suite.txt", testing::data_path("cmu/13.asf") + " " + amc + " " + truth + "\n");
+  const auto row = [](const std::string& arguments) {
+    const CliRun run = run_cli("eval " + arguments + " --format json");
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    return nlohmann::json::parse(run.output)["takes"][0];
+  };
+  const std::string limits = " --fps 96 --frames 2000";
+  const nlohmann::json one_take = row("--truth " + truth + " " + take_args(amc) + limits);
+  EXPECT_EQ(row("--suite " + suite + limits), one_take);
+  EXPECT_NE(row("--suite " + suite), one_take);
+}
+
 TEST(Cli, TruncatedLastFrameIsReportedAndDropped) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   std::ifstream in(testing::data_path("cmu/13_30.amc"), std::ios::binary);

@@ -217,14 +217,13 @@ struct EvalCommand {
 
   void run() const {
     nlohmann::json rows = nlohmann::json::array();
-    if (!suite.empty()) {
-      for (const SuiteEntry& entry : read_suite(suite)) rows.push_back(score_take(entry.take, entry.truth));
-    } else if (truth.empty()) {
+    if (suite.empty() && truth.empty())
       throw CLI::ValidationError("eval needs --truth (or --suite)");
-    } else if (take.given()) {
-      rows.push_back(score_take(take, truth));
-    } else {
+    if (suite.empty() && !take.given()) {
       rows.push_back(score_stdin());
+    } else {
+      for (const SuiteEntry& entry : selected_takes(take, truth, suite, true, "eval"))
+        rows.push_back(score_take(entry.take, entry.truth));
     }
     if (format == "json") {
       std::cout << nlohmann::json{{"takes", rows}, {"params", to_json(segmenter.params())}}.dump(2)

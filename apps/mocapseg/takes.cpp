@@ -95,7 +95,10 @@ std::vector<SuiteEntry> selected_takes(const TakeOptions& take, const std::strin
   } else {
     list = read_suite(suite);
   }
-  for (SuiteEntry& entry : list) entry.take.frames = take.frames;
+  for (SuiteEntry& entry : list) {
+    entry.take.frames = take.frames;
+    entry.take.fps = take.fps;
+  }
   return list;
 }
 

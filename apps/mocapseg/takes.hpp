@@ -51,8 +51,8 @@ struct SuiteEntry {
 [[nodiscard]] std::vector<SuiteEntry> read_suite(const std::string& path);
 
 /// The takes a multi-take command runs on: every take of `suite`, or the one of `take` (with
-/// `truth`, when `needs_truth`). `take.frames` applies to each. Throws CLI::ValidationError
-/// naming `command` when neither is given.
+/// `truth`, when `needs_truth`). `take.frames` and `take.fps` apply to each (a suite names
+/// files, not rates). Throws CLI::ValidationError naming `command` when neither is given.
 [[nodiscard]] std::vector<SuiteEntry> selected_takes(const TakeOptions& take,
                                                      const std::string& truth,
                                                      const std::string& suite, bool needs_truth,
