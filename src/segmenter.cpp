@@ -83,6 +83,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"split_motion_weight", p.refine.motion_weight},
       {"min_divergence", p.verify.min_divergence},
       {"divergence_sample_step", p.verify.sample_step},
+      {"divergence_covariance_floor", p.verify.covariance_floor},
       {"min_novelty", p.verify.min_novelty},
       {"pca_initial_frames", p.pca.initial_frames},
       {"pca_tau", p.pca.tau},

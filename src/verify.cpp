@@ -35,6 +35,13 @@ double set_divergence(const FeatureMatrix& features, const Interval& left, const
          mean_log_density(right_model, left_samples);
 }
 
+/// The merge's GMMs: refinement's settings with the merge's own covariance floor.
+GmmParams merge_gmm(const GmmParams& gmm, const VerifyParams& params) {
+  GmmParams merge = gmm;
+  merge.covariance_floor = params.covariance_floor;
+  return merge;
+}
+
 }  // namespace
 
 double segment_divergence(const TakeFeatures& features, const Interval& left,
@@ -50,10 +57,11 @@ std::vector<int> merge_similar_segments(const TakeFeatures& features, std::vecto
                                         const VerifyParams& params, const GmmParams& gmm) {
   if (params.min_divergence <= 0) return boundaries;
   const int frames = features.frames();
+  const GmmParams merge = merge_gmm(gmm, params);
   const auto divergence_at = [&](std::size_t k) {  // of the segments either side of boundary k
     const int start = k == 0 ? 0 : boundaries[k - 1];
     const int end = k + 1 == boundaries.size() ? frames - 1 : boundaries[k + 1] - 1;
-    return segment_divergence(features, {start, boundaries[k] - 1}, {boundaries[k], end}, gmm,
+    return segment_divergence(features, {start, boundaries[k] - 1}, {boundaries[k], end}, merge,
                               params.sample_step);
   };
   std::vector<double> divergence;
@@ -79,11 +87,12 @@ std::vector<int> keep_distinct_neighbourhoods(const TakeFeatures& features,
                                 " boundaries for " + std::to_string(regions.pending.size()) +
                                 " pending regions");
   if (params.min_divergence <= 0) return refined;
+  const GmmParams merge = merge_gmm(gmm, params);
   std::vector<int> kept;
   for (std::size_t k = 0; k < refined.size(); ++k) {
     const Interval span = refinement_neighbourhood(regions, k, context);
     const int b = refined[k];
-    if (segment_divergence(features, {span.start, b - 1}, {b, span.end}, gmm,
+    if (segment_divergence(features, {span.start, b - 1}, {b, span.end}, merge,
                            params.sample_step) >= params.min_divergence)
       kept.push_back(b);
   }

@@ -294,6 +294,7 @@ TEST(StreamingRecurrence, AFailedVerificationIsDecidedOnTheSideOfflineModels) {
   params.segmenter.recurrence.pending_before = 0;
   params.segmenter.recurrence.confirmation = 120;
   params.segmenter.verify.min_divergence = 1500;
+  params.segmenter.verify.covariance_floor = 1e-3;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
   ASSERT_TRUE(std::any_of(offline.boundaries.begin(), offline.boundaries.end(),
                           [](int b) { return b >= 2888 && b <= 2985; }));

@@ -118,7 +118,7 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--gmm-tolerance", p.refine.gmm.tolerance, "EM stop: mean log-likelihood gain")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--covariance-floor", p.refine.gmm.covariance_floor,
-               "GMM covariance floor, relative to the data variance")
+               "refinement's GMM covariance floor, relative to the data variance")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--seed", p.refine.gmm.seed, "k-means++ seed")->capture_default_str();
   c.add_option("--gmm-context", p.refine.context,
@@ -132,6 +132,9 @@ void SegmenterOptions::add_to(CLI::App& c) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--min-divergence", p.verify.min_divergence,
                "merge neighbouring segments whose GMMs diverge less (nats/frame; 0 = off)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  c.add_option("--divergence-floor", p.verify.covariance_floor,
+               "the merge's GMM covariance floor, relative to each segment's variance")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   c.add_option("--divergence-step", p.verify.sample_step,
                "the merge's GMMs fit every Nth frame of each segment")

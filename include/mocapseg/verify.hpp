@@ -16,16 +16,24 @@ namespace mocapseg {
 struct VerifyParams {
   /// Symmetric divergence (nats per frame, summed over both feature sets) below which two
   /// neighbouring segments merge; 0 disables the step. A divergence is invariant to the units and
-  /// scale of the features, so one value means the same on every take. The estimate is noisy:
-  /// moving 86_01's walk-to-kick boundary by up to 3 frames (which 4-frame samples see) moves its
-  /// value between 940 and 1950, the false cut that merges (14_14's, in the arm circles) between
-  /// 630 and 760; 86_01's walk-to-punch change measures 1460 at 60 fps. False cuts measure mostly
-  /// 490-690 on the spliced takes, true changes there 1711 and up (all but two). 1000 lies
-  /// between the two with margin both ways; 1500 (the default until 2026-12-18) sat next to the
-  /// true changes, and a true change merged there can take its neighbours with it (with the
-  /// pending regions reaching back 1.5 s, 86_01 at 60 fps kept 1 of its 6 boundaries; README,
-  /// docs/open-points.md).
-  double min_divergence = 1000;
+  /// scale of the features, so one value means the same on every take. With the GMMs' covariance
+  /// floor below, false cuts measure mostly 80-180 on the spliced takes (24 of the 46 boundaries
+  /// found away from a splice) and true changes 277 and up (all but 5 of 526); on the real takes
+  /// the false cuts that merge measure 109-111 (14_14's arm circles) and 220-226 (a cut in its
+  /// twist), the weakest true changes 412-504 (86_01), each range over the boundary moved by -3 to
+  /// +3 frames. 250 lies between with margin both ways. It was 1000 with a floor of 1e-3
+  /// (1500 until 2026-12-18), where the same estimate spread 2-3 times wider (README,
+  /// docs/accuracy.md).
+  double min_divergence = 250;
+  /// Covariance floor of the merge's GMMs, relative to each segment's per-dimension variance
+  /// (GmmParams::covariance_floor; refinement keeps its own). Three full-covariance components fit
+  /// on a few dozen 30 Hz samples of a nearly still or tightly repeated motion collapse onto its
+  /// thinnest directions, and the divergence then measures those: with a floor of 1e-3 (until
+  /// 2026-12-18) 86_01's weakest change measured 1424-1859 as its boundary moved by 3 frames,
+  /// with 0.1 454-489. A floor of 10% of the variance keeps every component at least about a
+  /// third of the data's spread wide in each dimension. 0.05 (threshold 400 or 500) and 0.2 (150)
+  /// keep and drop the same boundaries on the real takes, and give the spliced ones 0.918-0.920.
+  double covariance_floor = 0.1;
   /// The GMMs fit and score every this many frames of each segment (30 Hz at 120 fps, the
   /// recurrence detector's pose rate). Neighbouring frames hold nearly the same pose; fitting on
   /// one rate of samples in time makes the divergence the same at any capture rate (with every
@@ -49,6 +57,7 @@ struct VerifyParams {
 /// Estimated symmetric KL divergence between segments `left` and `right`, nats per frame:
 /// mean_R[log p_R - log p_L] + mean_L[log p_L - log p_R], with GMMs fitted on each segment, summed
 /// over the angle and distance features; every `sample_step`th frame of each segment is used.
+/// The steps below fit them with `gmm` and VerifyParams::covariance_floor.
 [[nodiscard]] double segment_divergence(const TakeFeatures& features, const Interval& left,
                                         const Interval& right, const GmmParams& gmm,
                                         int sample_step);
