@@ -30,7 +30,8 @@ fi
 if [ $# -eq 0 ]; then
   set -- "" "--after 240" "--after 300" "--after 360" "--before 360" "--before 450" \
     "--before 600" "--before 600 --min-segment 300" "--pending-before 0" "--gmm-context 180" \
-    "--gmm-context 360" "--gmm-context 480" "--min-divergence 1500" "--min-divergence 2000" \
+    "--gmm-context 360" "--gmm-context 480" "--min-divergence 400" \
+    "--divergence-floor 0.001 --min-divergence 1000" \
     "--method divergence" "--method divergence --after 240" "--method divergence --gmm-context 480"
 fi
 starts='import json, sys; print(" ".join(str(s["start"]) for s in json.load(sys.stdin)["segments"][1:]))'

@@ -371,14 +371,18 @@ void StreamingSegmenter::refine_ready(bool at_end) {
       continue;
     }
     const int left_length = change.pending.frames.start - confidence_start_before(k);
-    const int right_end = last ? now : changes_[k + 1].pending.frames.start - 1;
+    const int right_end =
+        std::min(last ? now : changes_[k + 1].pending.frames.start - 1, change.right_ceiling);
     const int right_length = right_end - change.pending.frames.end;
-    // A side bounded by a settled neighbour (or the take's first frame) cannot grow: waiting for
-    // L frames there would wait for ever (two changes closer than 2 L + their pending regions).
+    // A side bounded by a settled neighbour (or the take's first frame, or a retracted change's
+    // pending region) cannot grow: waiting for L frames there would wait for ever (two changes
+    // closer than 2 L + their pending regions).
     const bool left_ready = left_length >= params_.min_side || k == 0 || settled(changes_[k - 1]);
     // With L frames on the right, refinement models fewer than offline's `context`: it is
     // revised once they have come (revise_if_side_changed).
-    const bool right_ready = right_length >= params_.min_side || (!last && settled(changes_[k + 1]));
+    const bool right_ready = right_length >= params_.min_side ||
+                             (!last && settled(changes_[k + 1])) ||
+                             right_end == change.right_ceiling;
     const bool stable = settled(change) && left_ready && right_ready;
     if (!stable && !at_end) continue;
     refine(change, right_end);
@@ -388,7 +392,8 @@ void StreamingSegmenter::refine_ready(bool at_end) {
 
 std::optional<int> StreamingSegmenter::offline_right_end(std::size_t index, bool at_end) const {
   const Change& change = changes_[index];
-  const int full = change.pending.frames.end + params_.segmenter.refine.context;
+  const int full =
+      std::min(change.pending.frames.end + params_.segmenter.refine.context, change.right_ceiling);
   if (index + 1 < changes_.size()) {
     if (!settled(changes_[index + 1])) return std::nullopt;
     return std::min(full, changes_[index + 1].pending.frames.start - 1);
@@ -436,6 +441,9 @@ bool StreamingSegmenter::a_change_to_come_may_bound(std::size_t index) const {
 void StreamingSegmenter::retract_unverified(std::size_t index) {
   const Change& change = changes_[index];
   emit(EventType::retracted, change, change.position());
+  if (index > 0)
+    changes_[index - 1].right_ceiling =
+        std::min(changes_[index - 1].right_ceiling, change.pending.frames.start - 1);
   const int floor = change.pending.frames.end + 1;
   if (index + 1 < changes_.size())
     changes_[index + 1].left_floor = std::max(changes_[index + 1].left_floor, floor);

@@ -303,6 +303,27 @@ TEST(StreamingRecurrence, AFailedVerificationIsDecidedOnTheSideOfflineModels) {
   EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries);
 }
 
+// Offline refines every boundary between the pending regions of all candidates, whichever of
+// them verification keeps. With a 2.5 s window B, 14_14's boundary near 2596 fails its
+// verification while the take goes on; its neighbour before it (2294) must still be refined on
+// a right side that ends where that pending region starts. Until 2026-12-18 the stream refined
+// it again on the longer side, and ended 1 frame off offline's.
+TEST(StreamingRecurrence, ARetractedBoundaryStillBoundsItsNeighboursRightSide) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
+  StreamParams params;
+  params.segmenter.recurrence.after = 300;
+  const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
+  StreamingSegmenter segmenter(skeleton, params);
+  const auto events = stream_take(skeleton, motion, segmenter);
+  const int frames = motion.frames();
+  ASSERT_TRUE(std::any_of(events.begin(), events.end(), [&](const BoundaryEvent& e) {
+    return e.type == EventType::retracted && e.emitted_at < frames - 1 && e.frame > 2500 &&
+           e.frame < 2700;
+  }));
+  EXPECT_EQ(boundaries_from_segments(segmenter.segments()), offline.boundaries);
+}
+
 // Offline is the stream run to its end: a scale-free detector's stream decides exactly the
 // pending regions (score peaks and their windows) that the offline segmenter builds.
 class StreamingScoreDetector : public StreamingOnTake {};

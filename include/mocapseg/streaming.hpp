@@ -18,6 +18,7 @@
 #pragma once
 
 #include <future>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -183,6 +184,9 @@ class StreamingSegmenter {
     /// refinement retracted before it, because offline's confidence regions lie between all
     /// candidates, whichever of them verification keeps.
     int left_floor = 0;
+    /// The right side ends at or before this frame: before the pending region of a change that
+    /// refinement retracted after it, for the same reason.
+    int right_ceiling = std::numeric_limits<int>::max();
     /// A refinement under way: its outcome (the refined frame, or nothing to retract) takes
     /// effect at frame `due`, whether it ran on a worker thread or runs then.
     std::shared_future<std::optional<int>> job;
