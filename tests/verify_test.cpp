@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "synthetic_features.hpp"
@@ -70,9 +71,12 @@ TEST(KeepDistinctNeighbourhoods, DecidesEachBoundaryOnTheFramesRefinementModelle
   VerifyParams params;
   params.min_divergence = 100;
   const int context = 240;
-  // The frames modelled: the 240 of each confidence region nearest the pending region.
-  const double inside_a = segment_divergence(f, {460, 749}, {750, 1040}, gmm, params.sample_step);
-  const double at_change = segment_divergence(f, {1210, 1499}, {1500, 1790}, gmm, params.sample_step);
+  // The frames modelled: the 240 of each confidence region nearest the pending region, with the
+  // merge's covariance floor.
+  GmmParams merge = gmm;
+  merge.covariance_floor = params.covariance_floor;
+  const double inside_a = segment_divergence(f, {460, 749}, {750, 1040}, merge, params.sample_step);
+  const double at_change = segment_divergence(f, {1210, 1499}, {1500, 1790}, merge, params.sample_step);
   ASSERT_LT(inside_a, params.min_divergence);
   ASSERT_GT(at_change, params.min_divergence);
   EXPECT_EQ(keep_distinct_neighbourhoods(f, regions, {750, 1500}, context, params, gmm),
@@ -84,6 +88,36 @@ TEST(KeepDistinctNeighbourhoods, DecidesEachBoundaryOnTheFramesRefinementModelle
             std::vector<int>({750, 1500}));
   EXPECT_THROW((void)keep_distinct_neighbourhoods(f, regions, {750}, context, params, gmm),
                std::invalid_argument);
+}
+
+// Three tight poses visited in turn (a cyclic behaviour), then the same three moved by a tenth
+// of their spacing: far apart for GMMs whose components may be as thin as the poses, one
+// behaviour for GMMs no thinner than the merge's floor allows. The merge fits with its own floor,
+// whatever refinement's is.
+TEST(MergeSimilarSegments, FitsItsGmmsWithItsOwnCovarianceFloor) {
+  const auto mean = [](int t, int d) {
+    if (d >= 3) return 0.0;
+    return 3.0 * ((t / 40) % 3) + (t >= 1200 ? 0.3 : 0.0);
+  };
+  const TakeFeatures f = synthetic(2400, mean, [](int, int) { return 0.02; });
+  GmmParams gmm;
+  VerifyParams params;
+  GmmParams thin = gmm, floored = gmm;
+  thin.covariance_floor = 1e-3;
+  floored.covariance_floor = params.covariance_floor;
+  const Interval a{0, 1199}, b{1200, 2399};
+  const double apart = segment_divergence(f, a, b, thin, params.sample_step);
+  const double together = segment_divergence(f, a, b, floored, params.sample_step);
+  ASSERT_GT(apart, 10 * together);
+  params.min_divergence = std::sqrt(apart * together);
+  for (const double refinement_floor : {1e-3, 0.5}) {
+    gmm.covariance_floor = refinement_floor;
+    params.covariance_floor = 0.1;
+    EXPECT_TRUE(merge_similar_segments(f, {1200}, params, gmm).empty()) << refinement_floor;
+    params.covariance_floor = 1e-3;
+    EXPECT_EQ(merge_similar_segments(f, {1200}, params, gmm), std::vector<int>({1200}))
+        << refinement_floor;
+  }
 }
 
 }  // namespace
