@@ -66,7 +66,7 @@ struct RecurrenceParams {
   /// frames of right side it sets most of the refined delay: 0.75 s keeps each labelled take's
   /// median refined delay under the 3 s the streaming issue asks with the pending regions
   /// above (1 s: 86_01's is 3.14 s); each 0.25 s less about doubles the peaks superseded on the
-  /// spliced takes (11 / 28 / 49 at 1 / 0.75 / 0.5 s; README).
+  /// spliced takes (14 / 27 / 54 at 1 / 0.75 / 0.5 s; README).
   int confirmation = 90;
 };
 
