@@ -11,6 +11,22 @@ std::string other_side(std::string_view bone) {
   return name;
 }
 
+std::array<int, 2 * kFeatureDims> mirror_permutation() {
+  std::array<int, 2 * kFeatureDims> permutation{};
+  for (std::size_t i = 0; i < kFeatureDims; ++i) {
+    permutation[i] = static_cast<int>(i);
+    permutation[kFeatureDims + i] = static_cast<int>(kFeatureDims + i);
+    for (std::size_t j = 0; j < kFeatureDims; ++j) {
+      if (other_side(kAnglePairs[i].first) == kAnglePairs[j].first &&
+          other_side(kAnglePairs[i].second) == kAnglePairs[j].second)
+        permutation[i] = static_cast<int>(j);
+      if (other_side(kDistanceBones[i]) == kDistanceBones[j])
+        permutation[kFeatureDims + i] = static_cast<int>(kFeatureDims + j);
+    }
+  }
+  return permutation;
+}
+
 FeatureExtractor::FeatureExtractor(const Skeleton& skeleton) {
   const auto ends = [&](std::string_view name, bool across) {
     const int bone = skeleton.index_of(name);

@@ -9,26 +9,6 @@ namespace mocapseg {
 
 namespace {
 
-/// Where each of the 24 pose dimensions goes in the left-right mirrored pose, read off the
-/// feature tables' bone names (so it follows them if they change): a feature with no counterpart
-/// on the other side (the spine's flexion, the torso twist between the hip and shoulder lines) is
-/// its own mirror.
-std::array<int, 2 * kFeatureDims> mirror_permutation() {
-  std::array<int, 2 * kFeatureDims> permutation{};
-  for (std::size_t i = 0; i < kFeatureDims; ++i) {
-    permutation[i] = static_cast<int>(i);
-    permutation[kFeatureDims + i] = static_cast<int>(kFeatureDims + i);
-    for (std::size_t j = 0; j < kFeatureDims; ++j) {
-      if (other_side(kAnglePairs[i].first) == kAnglePairs[j].first &&
-          other_side(kAnglePairs[i].second) == kAnglePairs[j].second)
-        permutation[i] = static_cast<int>(j);
-      if (other_side(kDistanceBones[i]) == kDistanceBones[j])
-        permutation[kFeatureDims + i] = static_cast<int>(kFeatureDims + j);
-    }
-  }
-  return permutation;
-}
-
 RecurrenceParams checked(const RecurrenceParams& params) {
   if (params.step < 1 || params.before < 2 * params.step || params.after < 2 * params.step ||
       params.exclusion < 0)

@@ -50,6 +50,30 @@ TEST(SegmenterEndToEnd, MeanBoundaryF1AtOneSecondOverSharedTakes) {
   EXPECT_GE(total / 3.0, 0.85);
 }
 
+// A take performed the other way round (every left-side feature swapped with its right-side
+// counterpart) is the same behaviours: each detector cuts it at the same frames.
+TEST(SegmenterEndToEnd, AMirroredTakeIsCutAtTheSameFrames) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto mirror = mirror_permutation();
+  for (const auto& take : testing::kSharedTakes) {
+    const Skeleton skeleton = read_asf(data_path("cmu/" + take.subject + ".asf"));
+    const TakeFeatures features =
+        compute_features(skeleton, read_amc(data_path("cmu/" + take.take + ".amc"), skeleton));
+    TakeFeatures mirrored = features;
+    for (int d = 0; d < kFeatureDims; ++d) {
+      mirrored.angles.col(d) = features.angles.col(mirror[d]);
+      mirrored.distances.col(d) = features.distances.col(mirror[kFeatureDims + d] - kFeatureDims);
+    }
+    ASSERT_NE(mirrored.angles, features.angles);
+    for (const Method method : {Method::recurrence, Method::paper}) {
+      SegmenterParams params;
+      params.method = method;
+      EXPECT_EQ(segment_take(mirrored, params).boundaries, segment_take(features, params).boundaries)
+          << take.take << ", " << to_string(method);
+    }
+  }
+}
+
 TEST(SegmenterEndToEnd, OutputCoversEveryFrameAndIsDeterministic) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const TakeResult first = run_take(testing::kSharedTakes[2]);

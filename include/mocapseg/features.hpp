@@ -73,6 +73,12 @@ inline constexpr int kRotationDims = 4 * static_cast<int>(kRotationBones.size())
 /// "rowerback"), so a feature on the midline finds no mirror counterpart: it is its own.
 [[nodiscard]] std::string other_side(std::string_view bone);
 
+/// Where each of the 24 pose dimensions (the 12 angles, then the 12 distances) goes in the
+/// left-right mirrored pose, read off the feature tables' bone names (so it follows them if they
+/// change): a feature with no counterpart on the other side (the spine's flexion, the torso twist
+/// between the hip and shoulder lines) is its own mirror.
+[[nodiscard]] std::array<int, 2 * kFeatureDims> mirror_permutation();
+
 /// Resolves the tables against one skeleton, then computes both feature rows of a pose without
 /// allocating. Throws std::out_of_range when the skeleton lacks a named bone.
 class FeatureExtractor {
