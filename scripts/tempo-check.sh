@@ -12,28 +12,25 @@ cd "$(dirname "$0")/.."
 cli=./build/mocapseg
 [ -x $cli ] || bash scripts/build.sh >/dev/null
 [ -d ../shared/data/cmu ] || { echo "tempo-check: needs the shared data at ../shared/data" >&2; exit 1; }
-scores=$(mktemp)
-trap 'rm -f "$scores"' EXIT
+scores=$(mktemp -d)
+trap 'rm -rf "$scores"' EXIT
 printf '%-28s' "tempo (--fps)"
 grep -v '^#' bench/takes.txt | while read -r _ amc _; do printf ' | %-22s' "$(basename "$amc" .amc): F1@60 / @120"; done
 printf ' | mean F1@60\n'
 for rate in 80 96 120 150 180; do
-  : > "$scores"
+  rm -f "$scores"/*.json
+  index=0
   grep -v '^#' bench/takes.txt | while read -r asf amc truth; do
+    index=$((index + 1))  # the files sort in the suite's order
     # The segmentation says fps R; scored as a 120-fps take, its frames are the file's frames.
     $cli segment "$@" --asf "bench/$asf" --amc "bench/$amc" --fps "$rate" |
       python3 -c "import json, sys; s = json.load(sys.stdin); s['fps'] = 120; print(json.dumps(s))" |
-      $cli eval --truth "bench/$truth" --format json >> "$scores"
+      $cli eval --truth "bench/$truth" --format json > "$(printf '%s/%03d.json' "$scores" "$index")"
   done
   python3 - "$rate" "$scores" <<'PY'
-import json, sys
-rate, path = float(sys.argv[1]), sys.argv[2]
-text, decoder, rows, at = open(path).read(), json.JSONDecoder(), [], 0
-while at < len(text.rstrip()):
-    document, at = decoder.raw_decode(text, at)
-    rows.append(document["takes"][0])
-    while at < len(text) and text[at].isspace():
-        at += 1
+import glob, json, os, sys
+rate, folder = float(sys.argv[1]), sys.argv[2]
+rows = [json.load(open(path))["takes"][0] for path in sorted(glob.glob(os.path.join(folder, "*.json")))]
 label = "x%.2f slower (%g)" % (120 / rate, rate) if rate < 120 else (
     "x%.2f faster (%g)" % (rate / 120, rate) if rate > 120 else "as captured (120)")
 cells = ["%2d (%d)  %.3f / %.3f" % (r["at_60"]["detected"], r["at_60"]["truth"], r["at_60"]["f1"],
