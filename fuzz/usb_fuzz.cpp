@@ -24,9 +24,12 @@ void require(bool condition) {
 void check_reencoding(const mocapseg::drivers::UsbFrame& frame) {
   std::vector<float> values(frame.channels.begin(), frame.channels.end());
   std::vector<std::uint8_t> packet;
+  // The check is on the channels; the time only has to fit a uint64 again. A device time near
+  // 2^64 us rounds up to 2^64 as a double, so it is held at the largest double below 2^64.
+  constexpr double kLargestBelow2To64 = 18446744073709549568.0;
+  const double micros = std::min(frame.device_time * 1e6 + 0.5, kLargestBelow2To64);
   mocapseg::drivers::encode_usb_frame(static_cast<std::uint32_t>(frame.sequence),
-                                      static_cast<std::uint64_t>(frame.device_time * 1e6 + 0.5),
-                                      values, packet);
+                                      static_cast<std::uint64_t>(micros), values, packet);
   mocapseg::drivers::UsbFrameDecoder again(kChannels);
   int decoded = 0;
   again.feed(packet, [&](const mocapseg::drivers::UsbFrame& copy) {
