@@ -378,7 +378,7 @@ class BvhParser {
   }
 
   std::string_view text_;
-  std::string_view hierarchy_;  // text_ before the MOTION line
+  std::string_view hierarchy_;  // text_ up to the MOTION keyword (BvhLayout::hierarchy)
   TextLines lines_;
   std::size_t token_index_ = 0;  // next token of the current line
   std::string source_;
