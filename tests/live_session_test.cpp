@@ -1,14 +1,19 @@
-// The live runtime's recording of a take (SessionOptions::record), which --clips cuts at take end:
-// every frame segmented, in order, with the values the segmenter used.
+// The live runtime's recording of a take (SessionOptions::record): every frame segmented, in
+// order, with the values the segmenter used; and the clips (--clips) cut from it as the take goes.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <thread>
 
 #include "data_paths.hpp"
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/runtime/live_session.hpp"
 #include "mocapseg/sinks/fanout.hpp"
+#include "mocapseg/sinks/live_clips.hpp"
+#include "mocapseg/sinks/sidecar.hpp"
 
 namespace mocapseg::runtime {
 namespace {
@@ -47,6 +52,57 @@ TEST(LiveSessionRecording, RecordsNothingUnlessAsked) {
     session.on_frame({motion.channels.row(f).data(), f, 0.0});
   session.finish();
   EXPECT_EQ(session.recorded_frames().rows(), 0);
+}
+
+/// The frames of the clips <folder>/<take>.segment-0.amc, -1, ... that exist, in order.
+std::vector<ChannelRows> read_clips(const std::filesystem::path& folder, const Skeleton& skeleton) {
+  std::vector<ChannelRows> clips;
+  for (std::size_t k = 0;; ++k) {
+    const auto path = folder / ("14_14.segment-" + std::to_string(k) + ".amc");
+    if (!std::filesystem::exists(path)) return clips;
+    clips.push_back(read_amc(path.string(), skeleton).channels);
+  }
+}
+
+TEST(LiveSessionClips, EachClosedSegmentIsOnDiskWhileTheTakeGoesOnAndTheEndLeavesTheFinalClips) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/14.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/14_14.amc"), skeleton);
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_live_session_clips";
+  std::filesystem::remove_all(folder);
+  sinks::EventFanout fanout;
+  SessionOptions options;
+  options.overflow = OverflowPolicy::block;
+  options.clips = std::make_shared<sinks::LiveClips>(folder.string(), "14_14",
+                                                     sinks::amc_clips(skeleton));
+  LiveSession session(skeleton, options, fanout);
+  const int midway = 3000;  // 25 s in: four of the take's changes are behind it
+  for (int f = 0; f < midway; ++f) session.on_frame({motion.channels.row(f).data(), f, 0.0});
+  while (session.stats().frames_processed < static_cast<std::uint64_t>(midway))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  options.clips->flush();
+  // The clips so far are the take's first frames, cut at the refined boundaries, up to a frame
+  // already captured.
+  const std::vector<ChannelRows> so_far = read_clips(folder, skeleton);
+  ASSERT_GE(so_far.size(), 3u);
+  Eigen::Index start = 0;
+  for (const ChannelRows& clip : so_far) {
+    ASSERT_LE(start + clip.rows(), midway);
+    EXPECT_TRUE(clip == motion.channels.middleRows(start, clip.rows()));
+    start += clip.rows();
+  }
+  for (int f = midway; f < motion.frames(); ++f)
+    session.on_frame({motion.channels.row(f).data(), f, 0.0});
+  session.finish();
+  options.clips->flush();
+  const std::vector<Interval> segments = session.segments();
+  const std::vector<ChannelRows> final_clips = read_clips(folder, skeleton);
+  ASSERT_EQ(final_clips.size(), segments.size());
+  for (std::size_t k = 0; k < segments.size(); ++k)
+    EXPECT_TRUE(final_clips[k] ==
+                motion.channels.middleRows(segments[k].start, segments[k].length()))
+        << "segment " << k;
+  std::filesystem::remove_all(folder);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -27,6 +28,7 @@
 #include "mocapseg/sinks/event_line.hpp"
 #include "mocapseg/sinks/event_log.hpp"
 #include "mocapseg/sinks/fanout.hpp"
+#include "mocapseg/sinks/live_clips.hpp"
 #include "mocapseg/sinks/osc.hpp"
 #include "mocapseg/sinks/sidecar.hpp"
 #include "mocapseg/sinks/tcp_server.hpp"
@@ -587,6 +589,88 @@ TEST(Clips, ASegmentOutsideTheTakeOrAnUnwritableFolderIsAClearError) {
   std::ofstream(folder.string()) << "not a folder";
   EXPECT_THROW((void)write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 9}}),
                std::filesystem::filesystem_error);
+  std::filesystem::remove_all(folder);
+}
+
+/// Frame f, channel c of a take of the root-only skeleton: 10 f + c + 0.25.
+ChannelRows numbered_take(int frames) {
+  ChannelRows take(frames, 6);
+  for (Eigen::Index f = 0; f < take.rows(); ++f)
+    for (Eigen::Index c = 0; c < take.cols(); ++c)
+      take(f, c) = 10.0 * static_cast<double>(f) + static_cast<double>(c) + 0.25;
+  return take;
+}
+
+/// The clip files in `folder`, by name (anything else there, a .partial left behind, counts).
+std::vector<std::string> files_in(const std::filesystem::path& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(LiveClips, WritesEachClosedSegmentOnceAndRewritesOnlyTheOnesThatMoved) {
+  const Skeleton skeleton = root_only_skeleton();
+  const ChannelRows take = numbered_take(30);
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_live_clips_unit";
+  std::filesystem::remove_all(folder);
+  LiveClips clips(folder.string(), "t", amc_clips(skeleton));
+  // Frames 0-19 captured, one boundary refined at 8: segment 0 is closed.
+  clips.update(take.topRows(20), {{0, 7}});
+  clips.flush();
+  EXPECT_EQ(files_in(folder), std::vector<std::string>{"t.segment-0.amc"});
+  // A second boundary at 15: segment 0 is unchanged, segment 1 is new.
+  clips.update(take.topRows(25), {{0, 7}, {8, 14}});
+  clips.flush();
+  EXPECT_EQ(clips.files_written(), 2u);
+  // A revision moves the second boundary to 17: only segment 1 is written again.
+  clips.update(take.topRows(25), {{0, 7}, {8, 16}});
+  clips.flush();
+  EXPECT_EQ(clips.files_written(), 3u);
+  EXPECT_TRUE(read_amc((folder / "t.segment-1.amc").string(), skeleton).channels ==
+              take.middleRows(8, 9));
+  // The take ends: the first boundary was retracted, and the whole take is two segments.
+  clips.update(take, {{0, 16}, {17, 29}});
+  clips.flush();
+  EXPECT_EQ(files_in(folder), (std::vector<std::string>{"t.segment-0.amc", "t.segment-1.amc"}));
+  EXPECT_TRUE(read_amc((folder / "t.segment-0.amc").string(), skeleton).channels ==
+              take.topRows(17));
+  EXPECT_TRUE(read_amc((folder / "t.segment-1.amc").string(), skeleton).channels ==
+              take.middleRows(17, 13));
+  std::filesystem::remove_all(folder);
+}
+
+TEST(LiveClips, ARetractionThatMergesTheLastClosedSegmentRemovesItsClip) {
+  const Skeleton skeleton = root_only_skeleton();
+  const ChannelRows take = numbered_take(30);
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_live_clips_removal";
+  std::filesystem::remove_all(folder);
+  LiveClips clips(folder.string(), "t", amc_clips(skeleton));
+  clips.update(take.topRows(25), {{0, 7}, {8, 14}});
+  clips.update(take.topRows(26), {{0, 7}});  // the boundary at 15 retracted: 8-25 is open again
+  clips.flush();
+  EXPECT_EQ(files_in(folder), std::vector<std::string>{"t.segment-0.amc"});
+  std::filesystem::remove_all(folder);
+}
+
+TEST(LiveClips, AnUnwritableFolderIsReportedNamingTheClipAndTheNextFlushIsClean) {
+  const Skeleton skeleton = root_only_skeleton();
+  const ChannelRows take = numbered_take(10);
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_live_clips_blocked";
+  std::filesystem::remove_all(folder);
+  std::ofstream(folder.string()) << "not a folder";
+  LiveClips clips(folder.string(), "t", amc_clips(skeleton));
+  clips.update(take, {{0, 4}});
+  try {
+    clips.flush();
+    FAIL() << "flush() should report the failed write";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("mocapseg_live_clips_blocked"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(clips.flush());  // reported once
+  EXPECT_THROW(clips.update(take, {{0, 10}}), std::invalid_argument);  // past the frames held
   std::filesystem::remove_all(folder);
 }
 

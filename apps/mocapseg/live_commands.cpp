@@ -30,6 +30,7 @@
 #include "mocapseg/runtime/live_session.hpp"
 #include "mocapseg/sinks/event_log.hpp"
 #include "mocapseg/sinks/fanout.hpp"
+#include "mocapseg/sinks/live_clips.hpp"
 #include "mocapseg/sinks/osc.hpp"
 #include "mocapseg/sinks/sidecar.hpp"
 #include "mocapseg/sinks/tcp_server.hpp"
@@ -251,22 +252,26 @@ class Takes {
     runtime::SessionOptions options = options_;
     options.take = name;
     options.fps = outputs_.fps;
-    options.record = !outputs_.clips.empty();
+    if (!outputs_.clips.empty())
+      options.clips = std::make_shared<sinks::LiveClips>(outputs_.clips, name, clip_format_);
     auto session = std::make_unique<runtime::LiveSession>(skeleton_, options, fanout_);
     std::lock_guard lock(mutex_);
     session_ = std::move(session);
+    clips_ = options.clips;
     name_ = name;
     started_ = std::chrono::steady_clock::now();
     std::cerr << "mocapseg: take " << name << " started\n";
   }
 
-  /// Finishes the open take: its last events, its sidecars (--out), its clips (--clips) and a
-  /// summary on stderr.
+  /// Finishes the open take: its last events, its sidecars (--out), its clips (--clips: written
+  /// as the take went, now those of its final segmentation) and a summary on stderr.
   void end() {
     std::unique_ptr<runtime::LiveSession> session;
+    std::shared_ptr<sinks::LiveClips> clips;
     {
       std::lock_guard lock(mutex_);
       session = std::move(session_);
+      clips = std::move(clips_);
     }
     if (!session) return;
     session->finish();
@@ -277,10 +282,12 @@ class Takes {
         sinks::write_sidecars(outputs_.out, name_, outputs_.fps, session->segments(),
                               to_json(options_.stream));
       });
-    if (!outputs_.clips.empty())
+    if (clips)
       attempt([&] {
-        write_take_clips(outputs_.clips, name_, clip_format_, session->recorded_frames(),
-                    session->segments());
+        clips->flush();
+        std::cerr << "mocapseg: " << name_ << ": " << session->segments().size()
+                  << " clips in " << outputs_.clips << " (" << clips->files_written()
+                  << " files written as the take went, rewrites included)\n";
       });
     const runtime::SessionStats stats = session->stats();
     std::cerr << "mocapseg: " << name_ << ": " << stats.frames_processed << " frames in "
@@ -325,6 +332,7 @@ class Takes {
   const sinks::ClipFormat clip_format_;
   std::mutex mutex_;  // guards session_ between the frame thread and begin()/end()
   std::unique_ptr<runtime::LiveSession> session_;
+  std::shared_ptr<sinks::LiveClips> clips_;  // the open take's (--clips)
   std::string name_;
   std::chrono::steady_clock::time_point started_;
   std::atomic<bool> outputs_failed_{false};

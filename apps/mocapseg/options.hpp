@@ -30,7 +30,8 @@ struct TakeOptions {
 /// The option --clips DIR, for the commands that cut a take's segments into clips.
 inline void add_clips_option(CLI::App& command, std::string& folder) {
   command.add_option("--clips", folder,
-                     "write each segment as its own clip, <take>.segment-<k>.amc (or .bvh), here");
+                     "write each segment as its own clip, <take>.segment-<k>.amc (or .bvh), here "
+                     "(replay and live: each as soon as both its boundaries are refined)");
 }
 
 /// --asf, --amc and --bvh (which excludes the other two), and --fps. A command that needs a

@@ -46,17 +46,13 @@ sinks::ClipFormat clip_format(const Skeleton& skeleton, const BvhLayout& bvh_lay
   return bvh_layout.file_order.empty() ? sinks::amc_clips(skeleton) : sinks::bvh_clips(bvh_layout);
 }
 
-void write_take_clips(const std::string& folder, const std::string& take,
-                 const sinks::ClipFormat& format, const Eigen::Ref<const ChannelRows>& rows,
-                 const std::vector<Interval>& segments) {
-  const auto written = sinks::write_clips(folder, take, format, rows, segments);
-  std::cerr << "mocapseg: " << take << ": " << written.size() << " clips in " << folder << '\n';
-}
-
 void write_take_clips(const std::string& folder, const LoadedTake& take,
-                 const std::vector<Interval>& segments) {
-  write_take_clips(folder, take.name, clip_format(take.skeleton, take.bvh_layout),
-                   take.motion.channels, segments);
+                      const std::vector<Interval>& segments) {
+  const auto written = sinks::write_clips(folder, take.name,
+                                          clip_format(take.skeleton, take.bvh_layout),
+                                          take.motion.channels, segments);
+  std::cerr << "mocapseg: " << take.name << ": " << written.size() << " clips in " << folder
+            << '\n';
 }
 
 std::vector<SuiteEntry> read_suite(const std::string& path) {

@@ -25,12 +25,8 @@ struct LoadedTake {
 /// (`bvh_layout` not empty), else AMC of its ASF skeleton.
 [[nodiscard]] sinks::ClipFormat clip_format(const Skeleton& skeleton,
                                             const BvhLayout& bvh_layout);
-/// Writes a take's clips of `segments`, cut from `rows`, into `folder` (sinks::write_clips),
-/// and says how many on stderr.
-void write_take_clips(const std::string& folder, const std::string& take,
-                 const sinks::ClipFormat& format, const Eigen::Ref<const ChannelRows>& rows,
-                 const std::vector<Interval>& segments);
-/// The same for a take read from its files, in the format it was read in.
+/// Writes the clips of `segments` of a take read from its files, in the format it was read in,
+/// into `folder` (sinks::write_clips), and says how many on stderr.
 void write_take_clips(const std::string& folder, const LoadedTake& take,
                  const std::vector<Interval>& segments);
 

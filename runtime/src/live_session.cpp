@@ -15,9 +15,11 @@ namespace mocapseg::runtime {
 namespace {
 
 /// Live, the GMM fits of a refinement run beside the segmenter thread (same events: see
-/// StreamParams::async_refinement), so frames never queue behind them.
-SessionOptions with_async_refinement(SessionOptions options) {
+/// StreamParams::async_refinement), so frames never queue behind them; clips kept current are
+/// cut from the recording.
+SessionOptions as_run_live(SessionOptions options) {
   options.stream.async_refinement = true;
+  if (options.clips) options.record = true;
   return options;
 }
 
@@ -25,7 +27,7 @@ SessionOptions with_async_refinement(SessionOptions options) {
 
 LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
                          sinks::EventFanout& fanout)
-    : options_(with_async_refinement(std::move(options))),
+    : options_(as_run_live(std::move(options))),
       channels_(skeleton.channels),
       segmenter_(skeleton, at_frame_rate(options_.stream, options_.fps)),
       fanout_(fanout),
@@ -102,6 +104,7 @@ void LiveSession::run() noexcept {
     }
     publish_dropped();
     publish(segmenter_.finish());
+    update_clips(true);
     // The finished take's last frame and CCF values (finish() flushed the smoothing).
     if (!frame_latencies_.empty()) observe(frame_latencies_.back());
   } catch (const std::exception& e) {
@@ -125,7 +128,13 @@ void LiveSession::process(const FrameSlot& slot) {
   processed_.fetch_add(1, std::memory_order_relaxed);
   repaired_.store(static_cast<std::uint64_t>(segmenter_.repaired_frames()),
                   std::memory_order_relaxed);
-  if (!events.empty()) publish(events);
+  if (!events.empty()) {
+    publish(events);
+    // Only refined boundaries cut segments(): a provisional event changes none.
+    if (std::any_of(events.begin(), events.end(),
+                    [](const BoundaryEvent& e) { return e.type != EventType::provisional; }))
+      update_clips(false);
+  }
   if (ring_.dropped() != dropped_reported_) publish_dropped();
 }
 
@@ -147,6 +156,13 @@ void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
     event_latencies_.push_back(steady_seconds() - event.captured_at);
     published_.fetch_add(1, std::memory_order_relaxed);
   }
+}
+
+void LiveSession::update_clips(bool at_end) {
+  if (!options_.clips) return;
+  std::vector<Interval> segments = segmenter_.segments();
+  if (!at_end && !segments.empty()) segments.pop_back();  // still open: the take goes on in it
+  options_.clips->update(recorded_frames(), segments);
 }
 
 void LiveSession::observe(double latency) noexcept {

@@ -56,26 +56,43 @@ ClipFormat bvh_clips(BvhLayout layout) {
           }};
 }
 
+std::string clip_path(const std::string& folder, const std::string& take,
+                      const ClipFormat& format, std::size_t k) {
+  const std::string name = take + ".segment-" + std::to_string(k) + "." + format.extension;
+  return (std::filesystem::path(folder) / name).string();
+}
+
+void require_clip_within(const std::string& take, Eigen::Index frames, const Interval& segment) {
+  if (segment.start < 0 || segment.end >= frames || segment.empty())
+    throw std::invalid_argument("clips of " + take + ": segment " + std::to_string(segment.start) +
+                                "-" + std::to_string(segment.end) + " is not within its " +
+                                std::to_string(frames) + " frames");
+}
+
+void write_clip(const std::string& path, const ClipFormat& format,
+                const Eigen::Ref<const ChannelRows>& frames) {
+  const std::string partial = path + ".partial";
+  std::ofstream file(partial);
+  format.write(file, frames);
+  file.close();
+  std::error_code renamed;
+  if (file) std::filesystem::rename(partial, path, renamed);
+  if (!file || renamed) {
+    std::filesystem::remove(partial, renamed);
+    throw std::runtime_error(path + ": cannot write the clip");
+  }
+}
+
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
                                      const ClipFormat& format,
                                      const Eigen::Ref<const ChannelRows>& rows,
                                      const std::vector<Interval>& segments) {
-  for (const Interval& segment : segments)
-    if (segment.start < 0 || segment.end >= rows.rows() || segment.empty())
-      throw std::invalid_argument("clips of " + take + ": segment " +
-                                  std::to_string(segment.start) + "-" +
-                                  std::to_string(segment.end) + " is not within its " +
-                                  std::to_string(rows.rows()) + " frames");
+  for (const Interval& segment : segments) require_clip_within(take, rows.rows(), segment);
   std::filesystem::create_directories(folder);
   std::vector<std::string> paths;
   for (std::size_t k = 0; k < segments.size(); ++k) {
-    const std::string name = take + ".segment-" + std::to_string(k) + "." + format.extension;
-    const std::string path = (std::filesystem::path(folder) / name).string();
-    std::ofstream file(path);
-    format.write(file, rows.middleRows(segments[k].start, segments[k].length()));
-    file.close();
-    if (!file) throw std::runtime_error(path + ": cannot write the clip");
-    paths.push_back(path);
+    paths.push_back(clip_path(folder, take, format, k));
+    write_clip(paths.back(), format, rows.middleRows(segments[k].start, segments[k].length()));
   }
   return paths;
 }

@@ -13,6 +13,7 @@
 
 #include "mocapseg/sinks/fanout.hpp"
 #include "mocapseg/sinks/frame_observer.hpp"
+#include "mocapseg/sinks/live_clips.hpp"
 #include "mocapseg/spsc_ring.hpp"
 #include "mocapseg/streaming.hpp"
 
@@ -39,6 +40,10 @@ struct SessionOptions {
   double fps = kCmuFps;
   /// Keep every segmented frame's channels, for clips cut at take end (recorded_frames()).
   bool record = false;
+  /// The take's clips, kept current as it goes (needs `record`; may be null): told, on the
+  /// segmenter thread, the segments the stream has closed whenever a refined or retracted event
+  /// changes them, and at the end the whole take's segmentation.
+  std::shared_ptr<sinks::LiveClips> clips = nullptr;
 };
 
 struct SessionStats {
@@ -83,6 +88,8 @@ class LiveSession {
   void process(const FrameSlot& slot);
   void publish(const std::vector<BoundaryEvent>& events);
   void publish_dropped();
+  /// SessionOptions::clips: the segments closed so far (all, at the end of the take).
+  void update_clips(bool at_end);
   void observe(double latency) noexcept;
 
   SessionOptions options_;

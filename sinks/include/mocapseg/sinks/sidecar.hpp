@@ -36,11 +36,24 @@ struct ClipFormat {
 /// BVH files with the take's own hierarchy (write_bvh).
 [[nodiscard]] ClipFormat bvh_clips(BvhLayout layout);
 
-/// Writes each segment of a take as its own motion file, <folder>/<take>.segment-<k>.<ext>
-/// (k from 0, the sidecars' segment number; frames renumbered from 1), cut from `rows`, the
-/// take's frames (creating the folder). Returns the paths, in segment order. Throws
-/// std::invalid_argument when a segment lies outside `rows`, std::runtime_error naming the file
-/// when it cannot be written.
+/// <folder>/<take>.segment-<k>.<ext>: segment k's clip (k from 0, the sidecars' segment number).
+[[nodiscard]] std::string clip_path(const std::string& folder, const std::string& take,
+                                    const ClipFormat& format, std::size_t k);
+
+/// Throws std::invalid_argument, naming the take, unless `segment` is a non-empty run of a
+/// take's `frames` frames.
+void require_clip_within(const std::string& take, Eigen::Index frames, const Interval& segment);
+
+/// Writes `frames` (one segment's, renumbered from 1) to `path`, the folder existing: first to
+/// <path>.partial, then renamed over `path`, so that a tool watching the folder never reads a
+/// half-written clip. Throws std::runtime_error naming the file when it cannot be written.
+void write_clip(const std::string& path, const ClipFormat& format,
+                const Eigen::Ref<const ChannelRows>& frames);
+
+/// Writes each segment of a take as its own motion file, clip_path(folder, take, format, k),
+/// cut from `rows`, the take's frames (creating the folder). Returns the paths, in segment
+/// order. Throws std::invalid_argument when a segment lies outside `rows`, std::runtime_error
+/// naming the file when it cannot be written.
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,
                                      const ClipFormat& format,
                                      const Eigen::Ref<const ChannelRows>& rows,
