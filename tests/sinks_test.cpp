@@ -666,7 +666,8 @@ TEST(LiveClips, AnUnwritableFolderIsReportedNamingTheClipAndTheNextFlushIsClean)
     clips.flush();
     FAIL() << "flush() should report the failed write";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("mocapseg_live_clips_blocked"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("mocapseg_live_clips_blocked/t.segment-0.amc"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_NO_THROW(clips.flush());  // reported once

@@ -1,6 +1,8 @@
 #include "mocapseg/sinks/live_clips.hpp"
 
+#include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <utility>
 
 namespace mocapseg::sinks {
@@ -41,7 +43,12 @@ void LiveClips::update(const Eigen::Ref<const ChannelRows>& rows,
 void LiveClips::flush() {
   std::unique_lock lock(mutex_);
   changed_.wait(lock, [this] { return jobs_.empty() && !busy_; });
-  if (failure_) std::rethrow_exception(std::exchange(failure_, nullptr));
+  if (failures_ == 0) return;
+  const std::string first = std::exchange(first_failure_, {});
+  const std::uint64_t more = std::exchange(failures_, 0) - 1;
+  throw std::runtime_error(more == 0 ? first
+                                     : first + " (and " + std::to_string(more) +
+                                           " more clip writes failed, each named above)");
 }
 
 std::uint64_t LiveClips::files_written() const {
@@ -58,27 +65,36 @@ void LiveClips::run() {
     jobs_.pop_front();
     busy_ = true;
     lock.unlock();
-    std::exception_ptr failure;
+    std::string failure;
     try {
       perform(job);
-    } catch (...) {
-      failure = std::current_exception();
+    } catch (const std::exception& e) {
+      failure = e.what();
+      // Said at once, while the take goes on: the operator can free the disk before the end.
+      std::fprintf(stderr, "mocapseg-clips: %s\n", failure.c_str());
     }
     lock.lock();
     busy_ = false;
-    if (failure && !failure_) failure_ = failure;
-    if (!failure && job.frames) ++files_written_;
+    if (failure.empty()) {
+      if (job.frames) ++files_written_;
+    } else if (failures_++ == 0) {
+      first_failure_ = std::move(failure);
+    }
     changed_.notify_all();
   }
 }
 
 void LiveClips::perform(const Job& job) {
   const std::string path = clip_path(folder_, take_, format_, job.index);
+  std::error_code error;
   if (!job.frames) {
-    std::filesystem::remove(path);
+    if (!std::filesystem::remove(path, error) && error)
+      throw std::runtime_error(path + ": cannot remove the clip (" + error.message() + ")");
     return;
   }
-  std::filesystem::create_directories(folder_);
+  if (!std::filesystem::create_directories(folder_, error) && error)
+    throw std::runtime_error(path + ": cannot write the clip (" + folder_ + ": " +
+                             error.message() + ")");
   write_clip(path, format_, *job.frames);
 }
 

@@ -9,7 +9,6 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <exception>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -35,8 +34,9 @@ class LiveClips {
   /// per frame); the clips past the last segment are queued for removal. Throws
   /// std::invalid_argument when a segment lies outside `rows`.
   void update(const Eigen::Ref<const ChannelRows>& rows, const std::vector<Interval>& segments);
-  /// Waits until every queued write and removal is done; then throws the first failure since
-  /// the last flush (std::runtime_error naming the file), if there was one.
+  /// Waits until every queued write and removal is done; then, if some failed since the last
+  /// flush, throws std::runtime_error naming the first one's file and how many more failed.
+  /// (Each failure is also said on stderr when it happens.)
   void flush();
   /// Clips written so far, rewrites included.
   [[nodiscard]] std::uint64_t files_written() const;
@@ -57,7 +57,8 @@ class LiveClips {
   std::condition_variable changed_;
   std::deque<Job> jobs_;
   bool busy_ = false, stopping_ = false;
-  std::exception_ptr failure_;
+  std::uint64_t failures_ = 0;  // since the last flush
+  std::string first_failure_;
   std::uint64_t files_written_ = 0;
   std::thread writer_;
 };
