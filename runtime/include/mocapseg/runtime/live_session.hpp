@@ -38,9 +38,9 @@ struct SessionOptions {
   int observe_every = 2;  ///< 60 samples a second at 120 fps: a smooth curve, a small cost
   /// The source's capture rate: `stream`'s frame counts (120-fps frames) are scaled to it.
   double fps = kCmuFps;
-  /// Keep every segmented frame's channels, for clips cut at take end (recorded_frames()).
+  /// Keep every segmented frame's channels (recorded_frames()); `clips` implies it.
   bool record = false;
-  /// The take's clips, kept current as it goes (needs `record`; may be null): told, on the
+  /// The take's clips, kept current as it goes (may be null; cut from the recording): told, on the
   /// segmenter thread, the segments the stream has closed whenever a refined or retracted event
   /// changes them, and at the end the whole take's segmentation.
   std::shared_ptr<sinks::LiveClips> clips = nullptr;
