@@ -64,17 +64,41 @@ std::vector<ChannelRows> read_clips(const std::filesystem::path& folder, const S
   }
 }
 
-TEST(LiveSessionClips, EachClosedSegmentIsOnDiskWhileTheTakeGoesOnAndTheEndLeavesTheFinalClips) {
+/// Reads the take's clips when the `end` event reaches it, as a consumer acting on it would.
+class ClipsAtTheEnd : public sinks::EventSink {
+ public:
+  ClipsAtTheEnd(std::filesystem::path folder, const Skeleton& skeleton)
+      : folder_(std::move(folder)), skeleton_(skeleton) {}
+  void deliver(const sinks::EventPtr& event) noexcept override {
+    if (event->line.find("\"type\":\"end\"") != std::string::npos)
+      clips = read_clips(folder_, skeleton_);
+  }
+  std::vector<ChannelRows> clips;  // read on the sink's thread; look after EventFanout::stop()
+
+ private:
+  std::filesystem::path folder_;
+  const Skeleton& skeleton_;
+};
+
+TEST(LiveSessionClips, EachClosedSegmentIsOnDiskWhileTheTakeGoesOnAndTheFinalClipsBeforeItEnds) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const Skeleton skeleton = read_asf(testing::data_path("cmu/14.asf"));
   const Motion motion = read_amc(testing::data_path("cmu/14_14.amc"), skeleton);
   const auto folder = std::filesystem::temp_directory_path() / "mocapseg_live_session_clips";
   std::filesystem::remove_all(folder);
   sinks::EventFanout fanout;
+  const auto at_end = std::make_shared<ClipsAtTheEnd>(folder, skeleton);
+  fanout.add_sink(at_end);
   SessionOptions options;
   options.overflow = OverflowPolicy::block;
-  options.clips = std::make_shared<sinks::LiveClips>(folder.string(), "14_14",
-                                                     sinks::amc_clips(skeleton));
+  // A slow disk: each clip takes 30 ms more to write, so that an end event sent before the
+  // final clips were on disk would find them missing or stale.
+  const sinks::ClipFormat amc = sinks::amc_clips(skeleton);
+  const sinks::ClipFormat slow{amc.extension, [amc](std::ostream& out, const auto& rows) {
+                                 std::this_thread::sleep_for(std::chrono::milliseconds(30));
+                                 amc.write(out, rows);
+                               }};
+  options.clips = std::make_shared<sinks::LiveClips>(folder.string(), "14_14", slow);
   LiveSession session(skeleton, options, fanout);
   const int midway = 3000;  // 25 s in: four of the take's changes are behind it
   for (int f = 0; f < midway; ++f) session.on_frame({motion.channels.row(f).data(), f, 0.0});
@@ -94,9 +118,11 @@ TEST(LiveSessionClips, EachClosedSegmentIsOnDiskWhileTheTakeGoesOnAndTheEndLeave
   for (int f = midway; f < motion.frames(); ++f)
     session.on_frame({motion.channels.row(f).data(), f, 0.0});
   session.finish();
-  options.clips->flush();
+  fanout.stop();
+  EXPECT_NO_THROW(options.clips->flush());
+  // The clips a consumer of the end event found: the session wrote its final clips first.
   const std::vector<Interval> segments = session.segments();
-  const std::vector<ChannelRows> final_clips = read_clips(folder, skeleton);
+  const std::vector<ChannelRows>& final_clips = at_end->clips;
   ASSERT_EQ(final_clips.size(), segments.size());
   for (std::size_t k = 0; k < segments.size(); ++k)
     EXPECT_TRUE(final_clips[k] ==

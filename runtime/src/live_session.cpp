@@ -103,8 +103,12 @@ void LiveSession::run() noexcept {
       wake_.wait(seen, std::memory_order_acquire);  // a futex: no polling, no added latency
     }
     publish_dropped();
-    publish(segmenter_.finish());
+    const std::vector<BoundaryEvent>& last = segmenter_.finish();
+    // The final clips are on disk before the take's end event goes out, so that a consumer
+    // acting on it reads them (a failed write is reported by the clips' flush()).
     update_clips(true);
+    if (options_.clips) options_.clips->wait_written();
+    publish(last);
     // The finished take's last frame and CCF values (finish() flushed the smoothing).
     if (!frame_latencies_.empty()) observe(frame_latencies_.back());
   } catch (const std::exception& e) {

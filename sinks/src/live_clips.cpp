@@ -40,9 +40,14 @@ void LiveClips::update(const Eigen::Ref<const ChannelRows>& rows,
   changed_.notify_all();
 }
 
-void LiveClips::flush() {
+void LiveClips::wait_written() {
   std::unique_lock lock(mutex_);
   changed_.wait(lock, [this] { return jobs_.empty() && !busy_; });
+}
+
+void LiveClips::flush() {
+  wait_written();
+  std::lock_guard lock(mutex_);
   if (failures_ == 0) return;
   const std::string first = std::exchange(first_failure_, {});
   const std::uint64_t more = std::exchange(failures_, 0) - 1;

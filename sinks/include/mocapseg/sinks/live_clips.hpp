@@ -34,7 +34,9 @@ class LiveClips {
   /// per frame); the clips past the last segment are queued for removal. Throws
   /// std::invalid_argument when a segment lies outside `rows`.
   void update(const Eigen::Ref<const ChannelRows>& rows, const std::vector<Interval>& segments);
-  /// Waits until every queued write and removal is done; then, if some failed since the last
+  /// Waits until every queued write and removal is done (their failures stay for flush()).
+  void wait_written();
+  /// wait_written(); then, if some failed since the last
   /// flush, throws std::runtime_error naming the first one's file and how many more failed.
   /// (Each failure is also said on stderr when it happens.)
   void flush();
