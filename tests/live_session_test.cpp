@@ -2,6 +2,7 @@
 // order, with the values the segmenter used; and the clips (--clips) cut from it as the take goes.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -129,6 +130,47 @@ TEST(LiveSessionClips, EachClosedSegmentIsOnDiskWhileTheTakeGoesOnAndTheFinalCli
                 motion.channels.middleRows(segments[k].start, segments[k].length()))
         << "segment " << k;
   std::filesystem::remove_all(folder);
+}
+
+/// Notes whether the take's files were written when its `end` event arrived.
+class EndWitness : public sinks::EventSink {
+ public:
+  explicit EndWitness(const std::atomic<bool>& written) : written_(written) {}
+  void deliver(const sinks::EventPtr& event) noexcept override {
+    if (event->line.find("\"type\":\"end\"") != std::string::npos)
+      written_at_end = written_.load() ? 1 : 0;
+  }
+  int written_at_end = -1;  // -1: no end event; read after EventFanout::stop()
+
+ private:
+  const std::atomic<bool>& written_;
+};
+
+TEST(LiveSessionTakeFiles, AreWrittenWithTheWholeSegmentationBeforeTheEndEventGoesOut) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(testing::data_path("cmu/13.asf"));
+  const Motion motion = read_amc(testing::data_path("cmu/13_30.amc"), skeleton);
+  std::atomic<bool> written{false};
+  std::vector<Interval> written_segments;
+  sinks::EventFanout fanout;
+  const auto witness = std::make_shared<EndWitness>(written);
+  fanout.add_sink(witness);
+  SessionOptions options;
+  options.overflow = OverflowPolicy::block;
+  options.before_end = [&](const std::vector<Interval>& segments) {
+    // A slow disk: an end event sent before this returned would find nothing written.
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    written_segments = segments;
+    written.store(true);
+  };
+  LiveSession session(skeleton, options, fanout);
+  for (int f = 0; f < motion.frames(); ++f)
+    session.on_frame({motion.channels.row(f).data(), f, 0.0});
+  session.finish();
+  fanout.stop();
+  EXPECT_EQ(witness->written_at_end, 1);
+  EXPECT_EQ(written_segments, session.segments());
+  EXPECT_EQ(written_segments.size(), 5u);
 }
 
 }  // namespace

@@ -254,6 +254,13 @@ class Takes {
     options.fps = outputs_.fps;
     if (!outputs_.clips.empty())
       options.clips = std::make_shared<sinks::LiveClips>(outputs_.clips, name, clip_format_);
+    if (!outputs_.out.empty())
+      options.before_end = [this, name](const std::vector<Interval>& segments) {
+        attempt([&] {
+          sinks::write_sidecars(outputs_.out, name, outputs_.fps, segments,
+                                to_json(options_.stream));
+        });
+      };
     auto session = std::make_unique<runtime::LiveSession>(skeleton_, options, fanout_);
     std::lock_guard lock(mutex_);
     session_ = std::move(session);
@@ -263,8 +270,9 @@ class Takes {
     std::cerr << "mocapseg: take " << name << " started\n";
   }
 
-  /// Finishes the open take: its last events, its sidecars (--out), its clips (--clips: written
-  /// as the take went, now those of its final segmentation) and a summary on stderr.
+  /// Finishes the open take: its last events, its clips (--clips: written as the take went, the
+  /// final ones before its end event) and sidecars (--out: before its end event too, by the
+  /// session's before_end) and a summary on stderr.
   void end() {
     std::unique_ptr<runtime::LiveSession> session;
     std::shared_ptr<sinks::LiveClips> clips;
@@ -277,11 +285,6 @@ class Takes {
     session->finish();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-    if (!outputs_.out.empty())
-      attempt([&] {
-        sinks::write_sidecars(outputs_.out, name_, outputs_.fps, session->segments(),
-                              to_json(options_.stream));
-      });
     if (clips)
       attempt([&] {
         clips->flush();

@@ -104,16 +104,12 @@ void LiveSession::run() noexcept {
     }
     publish_dropped();
     const std::vector<BoundaryEvent>& last = segmenter_.finish();
-    // The final clips are on disk before the take's end event goes out, so that a consumer
-    // acting on it reads them (a failed write is reported by the clips' flush()).
-    update_clips(true);
-    if (options_.clips) options_.clips->wait_written();
+    write_take_files();
     publish(last);
     // The finished take's last frame and CCF values (finish() flushed the smoothing).
     if (!frame_latencies_.empty()) observe(frame_latencies_.back());
   } catch (const std::exception& e) {
-    fanout_.publish(sinks::OutgoingEvent{
-        0, nlohmann::json{{"type", "error"}, {"take", options_.take}, {"what", e.what()}}.dump()});
+    publish_error(e.what());
   }
 }
 
@@ -160,6 +156,23 @@ void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
     event_latencies_.push_back(steady_seconds() - event.captured_at);
     published_.fetch_add(1, std::memory_order_relaxed);
   }
+}
+
+void LiveSession::write_take_files() {
+  // A failed clip write is reported by the clips' flush(), after the take.
+  update_clips(true);
+  if (options_.clips) options_.clips->wait_written();
+  if (!options_.before_end) return;
+  try {
+    options_.before_end(segmenter_.segments());
+  } catch (const std::exception& e) {
+    publish_error(e.what());
+  }
+}
+
+void LiveSession::publish_error(const std::string& what) {
+  fanout_.publish(sinks::OutgoingEvent{
+      0, nlohmann::json{{"type", "error"}, {"take", options_.take}, {"what", what}}.dump()});
 }
 
 void LiveSession::update_clips(bool at_end) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -44,6 +45,11 @@ struct SessionOptions {
   /// segmenter thread, the segments the stream has closed whenever a refined or retracted event
   /// changes them, and at the end the whole take's segmentation.
   std::shared_ptr<sinks::LiveClips> clips = nullptr;
+  /// Called on the segmenter thread with the whole take's segmentation once its final clips
+  /// are on disk, before its end event goes out: the take's other files are written here, so
+  /// that a consumer acting on the end event finds them. Should not throw (an exception is
+  /// published as an error event, and the end event still follows).
+  std::function<void(const std::vector<Interval>&)> before_end = nullptr;
 };
 
 struct SessionStats {
@@ -90,6 +96,9 @@ class LiveSession {
   void publish_dropped();
   /// SessionOptions::clips: the segments closed so far (all, at the end of the take).
   void update_clips(bool at_end);
+  /// The take has ended: its final clips, then SessionOptions::before_end.
+  void write_take_files();
+  void publish_error(const std::string& what);
   void observe(double latency) noexcept;
 
   SessionOptions options_;
