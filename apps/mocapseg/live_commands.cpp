@@ -316,8 +316,8 @@ class Takes {
 
  private:
   /// Writes one of a take's files. A failure is reported and remembered, not thrown: the take's
-  /// events are out already, its other files and the takes after it still get written (end()
-  /// may run on a take trigger's thread).
+  /// events still go out, its other files and the takes after it still get written (it runs on
+  /// the segmenter thread for the sidecars, and end() may run on a take trigger's thread).
   template <typename Write>
   void attempt(Write write) noexcept {
     try {
