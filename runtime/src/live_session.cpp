@@ -166,7 +166,7 @@ void LiveSession::write_take_files() {
   try {
     options_.before_end(segmenter_.segments());
   } catch (const std::exception& e) {
-    publish_error(e.what());
+    publish_error(e.what());  // the end event still follows
   }
 }
 
@@ -179,7 +179,11 @@ void LiveSession::update_clips(bool at_end) {
   if (!options_.clips) return;
   std::vector<Interval> segments = segmenter_.segments();
   if (!at_end && !segments.empty()) segments.pop_back();  // still open: the take goes on in it
-  options_.clips->update(recorded_frames(), segments);
+  try {
+    options_.clips->update(recorded_frames(), segments);
+  } catch (const std::exception& e) {
+    publish_error(e.what());  // the take's segmentation goes on without those clips
+  }
 }
 
 void LiveSession::observe(double latency) noexcept {
