@@ -563,11 +563,18 @@ Skeleton root_only_skeleton() {
   return skeleton;
 }
 
+/// Frame f, channel c of a take of the root-only skeleton: 10 f + c + 0.25.
+ChannelRows numbered_take(int frames) {
+  ChannelRows take(frames, 6);
+  for (Eigen::Index f = 0; f < take.rows(); ++f)
+    for (Eigen::Index c = 0; c < take.cols(); ++c)
+      take(f, c) = 10.0 * static_cast<double>(f) + static_cast<double>(c) + 0.25;
+  return take;
+}
+
 TEST(Clips, EachSegmentBecomesItsOwnMotionOfItsFrames) {
   const Skeleton skeleton = root_only_skeleton();
-  ChannelRows take(10, 6);
-  for (Eigen::Index f = 0; f < take.rows(); ++f)
-    for (Eigen::Index c = 0; c < take.cols(); ++c) take(f, c) = 10.0 * static_cast<double>(f) + static_cast<double>(c) + 0.25;
+  const ChannelRows take = numbered_take(10);
   const auto folder = std::filesystem::temp_directory_path() / "mocapseg_clips_unit";
   std::filesystem::remove_all(folder);
   const auto paths = write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 3}, {4, 9}});
@@ -590,15 +597,6 @@ TEST(Clips, ASegmentOutsideTheTakeOrAnUnwritableFolderIsAClearError) {
   EXPECT_THROW((void)write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 9}}),
                std::filesystem::filesystem_error);
   std::filesystem::remove_all(folder);
-}
-
-/// Frame f, channel c of a take of the root-only skeleton: 10 f + c + 0.25.
-ChannelRows numbered_take(int frames) {
-  ChannelRows take(frames, 6);
-  for (Eigen::Index f = 0; f < take.rows(); ++f)
-    for (Eigen::Index c = 0; c < take.cols(); ++c)
-      take(f, c) = 10.0 * static_cast<double>(f) + static_cast<double>(c) + 0.25;
-  return take;
 }
 
 /// The clip files in `folder`, by name (anything else there, a .partial left behind, counts).
