@@ -36,9 +36,9 @@ class LiveClips {
   void update(const Eigen::Ref<const ChannelRows>& rows, const std::vector<Interval>& segments);
   /// Waits until every queued write and removal is done (their failures stay for flush()).
   void wait_written();
-  /// wait_written(); then, if some failed since the last
-  /// flush, throws std::runtime_error naming the first one's file and how many more failed.
-  /// (Each failure is also said on stderr when it happens.)
+  /// wait_written(); then, if some failed since the last flush, throws std::runtime_error
+  /// naming the first one's file and how many more failed. (Each failure is also said on
+  /// stderr when it happens.)
   void flush();
   /// Clips written so far, rewrites included.
   [[nodiscard]] std::uint64_t files_written() const;
