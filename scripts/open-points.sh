@@ -12,7 +12,7 @@ run() {
   echo "### $1"
   echo '```'
   shift
-  local paper=(--method paper --gmm-context 0)
+  local paper=(--method paper-whole-take --gmm-context 0)
   [[ " $* " == *" --refine "* ]] || paper+=(--refine likelihood)
   $cli eval --suite bench/takes.txt "${paper[@]}" "$@"
   echo '```'

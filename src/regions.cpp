@@ -65,7 +65,8 @@ void separate(std::vector<PendingRegion>& pending, int frames) {
   }
 }
 
-/// Confidence regions are what the (sorted, separated) pending regions leave.
+}  // namespace
+
 Regions regions_around(std::vector<PendingRegion> pending, int frames) {
   std::sort(pending.begin(), pending.end(), [](const PendingRegion& x, const PendingRegion& y) {
     return x.provisional < y.provisional;
@@ -81,8 +82,6 @@ Regions regions_around(std::vector<PendingRegion> pending, int frames) {
   regions.pending = std::move(pending);
   return regions;
 }
-
-}  // namespace
 
 Regions build_fused_regions(const std::vector<Candidate>& candidates, int frames) {
   std::vector<PendingRegion> pending;

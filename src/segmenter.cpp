@@ -4,22 +4,26 @@
 #include <stdexcept>
 
 #include "mocapseg/score_peaks.hpp"
+#include "mocapseg/streaming.hpp"
 
 namespace mocapseg {
 
 Method parse_method(const std::string& name) {
   if (name == "paper" || name == "double") return Method::paper;
+  if (name == "paper-whole-take") return Method::paper_whole_take;
   if (name == "divergence") return Method::divergence;
   if (name == "recurrence") return Method::recurrence;
   if (name == "pca") return Method::pca;
   if (name == "ppca") return Method::ppca;
   throw std::invalid_argument("unknown method '" + name +
-                              "' (paper or double, divergence, recurrence, pca, ppca)");
+                              "' (paper or double, paper-whole-take, divergence, recurrence, pca, "
+                              "ppca)");
 }
 
 std::string to_string(Method method) {
   switch (method) {
     case Method::paper: return "paper";
+    case Method::paper_whole_take: return "paper-whole-take";
     case Method::divergence: return "divergence";
     case Method::recurrence: return "recurrence";
     case Method::pca: return "pca";
@@ -32,6 +36,7 @@ SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
   check_frame_rate(fps);
   const auto scale = [fps](int& frames) { frames = frames_at_rate(frames, fps); };
   p.ccf.sigma *= fps / kCmuFps;
+  for (int* frames : {&p.ccf.window, &p.ccf.resolve_every, &p.ccf.normalise_window}) scale(*frames);
   scale(p.divergence.window);
   for (int* frames : {&p.recurrence.before, &p.recurrence.after, &p.recurrence.step,
                       &p.recurrence.exclusion, &p.recurrence.pending, &p.recurrence.pending_before,
@@ -66,6 +71,9 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"q", p.ccf.ppca.q},
       {"scatter_over_frames", p.ccf.ppca.scatter_over_frames},
       {"sigma", p.ccf.sigma},
+      {"ccf_window", p.ccf.window},
+      {"resolve_every", p.ccf.resolve_every},
+      {"normalise_window", p.ccf.normalise_window},
       {"tval", p.coarse.tval},
       {"run_test", to_string(p.coarse.test)},
       {"min_segment", p.coarse.min_segment},
@@ -128,17 +136,33 @@ Segmentation segment_barbic(const TakeFeatures& features, const SegmenterParams&
   return result;
 }
 
+/// The paper's detector offline: its stream, fed the take's features, run to the end. S and L
+/// (StreamParams) are a minimum segment, as the stream's defaults; the end does not depend on
+/// when the refinements run.
+Segmentation segment_by_stream(const TakeFeatures& features, const SegmenterParams& params) {
+  StreamParams stream;
+  stream.segmenter = params;
+  stream.history = std::max(stream.history, features.frames());
+  stream.stable_frames = stream.min_side = params.coarse.min_segment;
+  StreamingSegmenter segmenter(stream);
+  for (int t = 0; t < features.frames(); ++t)
+    (void)segmenter.push_features(features.angles.row(t), features.distances.row(t), 0.0);
+  (void)segmenter.finish();
+  return segmenter.segmentation();
+}
+
 }  // namespace
 
 Segmentation detect_changes(const TakeFeatures& features, const SegmenterParams& params) {
   if (params.method == Method::pca || params.method == Method::ppca)
     throw std::invalid_argument("detect_changes: method '" + to_string(params.method) +
                                 "' has no separate detection stage");
+  if (params.method == Method::paper) return segment_by_stream(features, params);
   Segmentation result;
   result.frames = features.frames();
   result.angle_ccf = compute_ccf(features.angles, params.ccf);
   result.distance_ccf = compute_ccf(features.distances, params.ccf);
-  if (params.method == Method::paper) {
+  if (params.method == Method::paper_whole_take) {
     result.angle_candidates = coarse_segment(result.angle_ccf.normalised, params.coarse);
     result.distance_candidates = coarse_segment(result.distance_ccf.normalised, params.coarse);
     result.regions = build_regions(result.angle_candidates, result.distance_candidates,
@@ -157,12 +181,15 @@ Segmentation detect_changes(const TakeFeatures& features, const SegmenterParams&
 
 Eigen::MatrixXd short_segment_signal(Method method, const TakeFeatures& features,
                                      const Eigen::VectorXd& ccf_level) {
-  return method == Method::paper ? Eigen::MatrixXd(ccf_level) : poses_of(features);
+  return method == Method::paper || method == Method::paper_whole_take
+             ? Eigen::MatrixXd(ccf_level)
+             : poses_of(features);
 }
 
 Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params) {
   if (params.method == Method::pca || params.method == Method::ppca)
     return segment_barbic(features, params);
+  if (params.method == Method::paper) return segment_by_stream(features, params);
   Segmentation result = detect_changes(features, params);
   // Each boundary is verified on the frames that refined it, as the stream does when it refines
   // it, before the steps that see whole segments.

@@ -13,9 +13,6 @@ namespace mocapseg {
 
 nlohmann::json to_json(const StreamParams& p) {
   nlohmann::json json = to_json(p.segmenter);
-  json["ppca_window"] = p.ppca_window;
-  json["resolve_every"] = p.resolve_every;
-  json["normalise_window"] = p.normalise_window;
   json["history"] = p.history;
   json["stable_frames"] = p.stable_frames;
   json["min_side"] = p.min_side;
@@ -25,8 +22,7 @@ nlohmann::json to_json(const StreamParams& p) {
 
 StreamParams at_frame_rate(StreamParams p, double fps) {
   p.segmenter = at_frame_rate(p.segmenter, fps);
-  for (int* frames : {&p.ppca_window, &p.normalise_window, &p.resolve_every, &p.stable_frames,
-                      &p.min_side, &p.refine_delay})
+  for (int* frames : {&p.stable_frames, &p.min_side, &p.refine_delay})
     *frames = frames_at_rate(*frames, fps);
   return p;
 }
@@ -46,9 +42,9 @@ std::string to_string(EventType type) {
 
 StreamingSegmenter::FeatureChannel::FeatureChannel(const StreamParams& params)
     : params_(params),
-      moments_(static_cast<std::size_t>(params.ppca_window)),
+      moments_(static_cast<std::size_t>(params.segmenter.ccf.window)),
       smoother_(params.segmenter.ccf.sigma),
-      range_(static_cast<std::size_t>(params.normalise_window)),
+      range_(static_cast<std::size_t>(params.segmenter.ccf.normalise_window)),
       maxima_(OnlineExtrema::maxima(params.segmenter.coarse.hysteresis)),
       minima_(OnlineExtrema::minima(params.segmenter.coarse.hysteresis)),
       maxima_walker_(params.segmenter.coarse),
@@ -59,7 +55,7 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::push(const FeatureR
   moments_.push(row.transpose());
   ++frames_;
   // Re-solve on a cadence; the first model as soon as the window can hold a covariance of rank 12.
-  const bool due = model_ ? frames_ % params_.resolve_every == 0
+  const bool due = model_ ? frames_ % params_.segmenter.ccf.resolve_every == 0
                           : moments_.count() >= 2 * static_cast<std::size_t>(kFeatureDims);
   if (due) {
     const PpcaModel* previous = model_ ? &*model_ : nullptr;
@@ -93,6 +89,12 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::push_cut(std::optio
   return merger_.candidates().back();
 }
 
+Eigen::VectorXd StreamingSegmenter::FeatureChannel::normalised_curve(int frames) const {
+  Eigen::VectorXd curve(frames);
+  for (int t = 0; t < frames; ++t) curve[t] = normalised_.at_absolute(static_cast<std::size_t>(t));
+  return curve;
+}
+
 std::optional<Candidate> StreamingSegmenter::FeatureChannel::finish() {
   std::optional<Candidate> last;
   smoother_.finish([&](double value) {
@@ -112,6 +114,10 @@ const StreamParams& streamable(const StreamParams& params) {
   if (method == Method::pca || method == Method::ppca)
     throw std::invalid_argument("streaming: method '" + to_string(method) +
                                 "' has no streaming form (paper, recurrence or divergence)");
+  if (method == Method::paper_whole_take)
+    throw std::invalid_argument("streaming: method 'paper-whole-take' fits its PPCA and [0, 180] "
+                                "range to the whole take, so it has no streaming form; 'paper' "
+                                "is its stream");
   // The stream holds a bounded history: refinement must model a bounded neighbourhood.
   if (params.segmenter.refine.context <= 0)
     throw std::invalid_argument("streaming: refinement needs a bounded context (--gmm-context "
@@ -132,12 +138,15 @@ bool needs_recurrence_score(const StreamParams& params) {
 }  // namespace
 
 StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params)
+    : StreamingSegmenter(&skeleton, params) {}
+
+StreamingSegmenter::StreamingSegmenter(const StreamParams& params)
+    : StreamingSegmenter(nullptr, params) {}
+
+StreamingSegmenter::StreamingSegmenter(const Skeleton* skeleton, const StreamParams& params)
     : params_(streamable(params)),
-      kinematics_(skeleton),
-      extractor_(skeleton),
-      positions_(3, kinematics_.joints()),
-      last_finite_(static_cast<std::size_t>(skeleton.channels), 0.0),
-      held_channels_(static_cast<std::size_t>(skeleton.channels), 0.0),
+      last_finite_(skeleton ? static_cast<std::size_t>(skeleton->channels) : 0, 0.0),
+      held_channels_(last_finite_.size(), 0.0),
       angle_history_(static_cast<std::size_t>(params.history)),
       distance_history_(static_cast<std::size_t>(params.history)),
       angle_channel_(params_),
@@ -147,15 +156,34 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamPar
       novelty_(static_cast<std::size_t>(params.history)),
       divergence_(params.segmenter.divergence),
       peaks_(score_peak_picker(params.segmenter)) {
+  if (skeleton != nullptr) {
+    kinematics_.emplace(*skeleton);
+    extractor_.emplace(*skeleton);
+    positions_.resize(3, kinematics_->joints());
+  }
   events_.reserve(16);
   changes_.reserve(256);
 }
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
+  if (!kinematics_)
+    throw std::logic_error("StreamingSegmenter::push: made without a skeleton (push_features)");
+  kinematics_->pose(finite_channels(frame.channels), positions_);
+  extractor_->compute(positions_, angles_row_, distances_row_);
+  return push_rows(frame.timestamp);
+}
+
+const std::vector<BoundaryEvent>& StreamingSegmenter::push_features(const FeatureRow& angles,
+                                                                    const FeatureRow& distances,
+                                                                    double timestamp) {
+  angles_row_ = angles;
+  distances_row_ = distances;
+  return push_rows(timestamp);
+}
+
+const std::vector<BoundaryEvent>& StreamingSegmenter::push_rows(double timestamp) {
   events_.clear();
-  timestamp_ = frame.timestamp;
-  kinematics_.pose(finite_channels(frame.channels), positions_);
-  extractor_.compute(positions_, angles_row_, distances_row_);
+  timestamp_ = timestamp;
   angle_history_.push_back(angles_row_);
   distance_history_.push_back(distances_row_);
   ++frames_;
@@ -196,6 +224,7 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::finish() {
   refine_ready(true);
   retract_near_end();
   reverify_all();
+  finished_ = true;
   BoundaryEvent end;
   end.type = EventType::end;
   end.emitted_at = frames_ - 1;
@@ -520,15 +549,9 @@ std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& 
   // The paper's detector: after finish() both channels hold a normalised value for every frame
   // held. The scale-free detectors do not run them and need no level.
   Eigen::VectorXd level;
-  if (!uses_score_peaks(params_)) {
-    const RingBuffer<double>& angle = angle_channel_.normalised();
-    const RingBuffer<double>& distance = distance_channel_.normalised();
-    level.resize(frames_);
-    for (int t = 0; t < frames_; ++t) {
-      const auto at = static_cast<std::size_t>(t);
-      level[t] = 0.5 * (angle.at_absolute(at) + distance.at_absolute(at));
-    }
-  }
+  if (!uses_score_peaks(params_))
+    level = 0.5 * (angle_channel_.normalised_curve(frames_) +
+                   distance_channel_.normalised_curve(frames_));
   return enforce_min_segment(held, short_segment_signal(params_.segmenter.method, take, level),
                              params_.segmenter.coarse.min_segment);
 }
@@ -627,6 +650,31 @@ nlohmann::json StreamingSegmenter::curve_description() const {
   // Three times the threshold shows a peak's height against it; higher values are clipped.
   return {{"names", {score_label(params_.segmenter.method)}}, {"max", 3.0 * threshold},
           {"threshold", threshold}};
+}
+
+Segmentation StreamingSegmenter::segmentation() const {
+  if (!finished_) throw std::logic_error("StreamingSegmenter::segmentation: before finish()");
+  if (frames_ > 0 && angle_history_.first_absolute() > 0)
+    throw std::logic_error("StreamingSegmenter::segmentation: the history (" +
+                           std::to_string(params_.history) + " frames) no longer holds the take's "
+                           "first frame");
+  Segmentation result;
+  result.frames = frames_;
+  std::vector<PendingRegion> pending;
+  for (const Change& c : changes_) {
+    if (!c.refined) continue;
+    result.boundaries.push_back(c.frame);
+    pending.push_back(c.pending);
+    if (c.angle) result.angle_candidates.push_back(*c.angle);
+    if (c.distance) result.distance_candidates.push_back(*c.distance);
+  }
+  result.regions = regions_around(std::move(pending), frames_);
+  result.segments = segments_from_boundaries(result.boundaries, frames_);
+  if (!uses_score_peaks(params_)) {
+    result.angle_ccf.normalised = angle_channel_.normalised_curve(frames_);
+    result.distance_ccf.normalised = distance_channel_.normalised_curve(frames_);
+  }
+  return result;
 }
 
 std::vector<Interval> StreamingSegmenter::segments() const {

@@ -364,7 +364,7 @@ TEST(Cli, ComparePrintsEveryMethodOnTheTakeAndItsMean) {
   EXPECT_EQ(run.output.rfind("take", 0), 0u) << run.output;
   const auto rows = compare_rows(run.output);
   EXPECT_EQ(rows.size(), 6u) << run.output;
-  for (const char* method : {"paper", "pca", "ppca"})
+  for (const char* method : {"paper-whole-take", "pca", "ppca"})
     for (const char* take : {"13_30", "mean"}) {
       const auto row = rows.find({take, method});
       ASSERT_NE(row, rows.end()) << take << " " << method << "\n" << run.output;

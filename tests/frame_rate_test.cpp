@@ -45,15 +45,15 @@ TEST(AtFrameRate, ScalesEveryFrameCountAndNothingElse) {
   EXPECT_EQ(s.refine.context, d.refine.context / 2);
   EXPECT_EQ(s.verify.sample_step, d.verify.sample_step / 2);
   EXPECT_DOUBLE_EQ(s.ccf.sigma, d.ccf.sigma / 2);
+  EXPECT_EQ(s.ccf.window, d.ccf.window / 2);
+  EXPECT_EQ(s.ccf.normalise_window, d.ccf.normalise_window / 2);
+  EXPECT_EQ(s.ccf.resolve_every, d.ccf.resolve_every / 2);
   EXPECT_EQ(s.pca.initial_frames, d.pca.initial_frames / 2);
   EXPECT_EQ(s.pca.lag, d.pca.lag / 2);
   EXPECT_EQ(s.pca.first_test, d.pca.first_test / 2);
   EXPECT_EQ(s.ppca.initial_frames, d.ppca.initial_frames / 2);
   EXPECT_EQ(s.ppca.window, d.ppca.window / 2);
   EXPECT_EQ(s.ppca.step, d.ppca.step / 2);
-  EXPECT_EQ(half.ppca_window, defaults.ppca_window / 2);
-  EXPECT_EQ(half.normalise_window, defaults.normalise_window / 2);
-  EXPECT_EQ(half.resolve_every, defaults.resolve_every / 2);
   EXPECT_EQ(half.stable_frames, defaults.stable_frames / 2);
   EXPECT_EQ(half.min_side, defaults.min_side / 2);
   EXPECT_EQ(half.refine_delay, defaults.refine_delay / 2);

@@ -65,7 +65,11 @@ TEST(SegmenterEndToEnd, AMirroredTakeIsCutAtTheSameFrames) {
       mirrored.distances.col(d) = features.distances.col(mirror[kFeatureDims + d] - kFeatureDims);
     }
     ASSERT_NE(mirrored.angles, features.angles);
-    for (const Method method : {Method::recurrence, Method::paper}) {
+    // Not the paper's stream: it re-solves its PPCA every 0.25 s and keeps each eigenvector's
+    // sign from the solve before. Where eigenvalues nearly tie, the columns' order decides the
+    // solver's rounding and with it those signs, so a mirrored take can move a boundary (14_14's
+    // first by 16 frames, 86_01's by 57).
+    for (const Method method : {Method::recurrence, Method::paper_whole_take}) {
       SegmenterParams params;
       params.method = method;
       EXPECT_EQ(segment_take(mirrored, params).boundaries, segment_take(features, params).boundaries)

@@ -1,5 +1,6 @@
 // prefix_stability: a bounded look-ahead settles each boundary at a fixed delay; a detector with
-// global steps (the paper's [0, 180] range over the whole take) takes boundaries back.
+// global steps (the paper's [0, 180] range over the whole take, paper-whole-take) takes
+// boundaries back.
 #include "mocapseg/stability.hpp"
 
 #include <gtest/gtest.h>
@@ -39,7 +40,7 @@ TEST(PrefixStability, ThePapersWholeTakeRangeTakesAnEarlyBoundaryBack) {
   const auto f = synthetic(2400,
                            [](int t, int) { return t < 600 ? 0.0 : t < 1500 ? 1.0 : 20.0; },
                            [](int, int) { return 0.3; });
-  const PrefixStability paper = prefix_stability(f, with_method(Method::paper), {});
+  const PrefixStability paper = prefix_stability(f, with_method(Method::paper_whole_take), {});
   const auto near = [](int frame, int at) { return std::abs(frame - at) <= 60; };
   for (const StableBoundary& b : paper.boundaries) EXPECT_FALSE(near(b.frame, 600)) << b.frame;
   EXPECT_TRUE(std::any_of(paper.transient.begin(), paper.transient.end(),

@@ -78,12 +78,12 @@ CompareRow mean_of(const std::vector<CompareRow>& rows, const std::string& metho
 }
 
 void print_header() {
-  std::printf("%-8s %-10s %5s %5s %6s %6s %6s %6s %6s %6s %6s %8s\n", "take", "method", "segs",
+  std::printf("%-8s %-16s %5s %5s %6s %6s %6s %6s %6s %6s %6s %8s\n", "take", "method", "segs",
               "truth", "maxER", "meanER", "P@60", "R@60", "F1@60", "F1@120", "cov", "ms");
 }
 
 void print_row(const CompareRow& r) {
-  std::printf("%-8s %-10s %5.3g %5.3g %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %8.0f\n",
+  std::printf("%-8s %-16s %5.3g %5.3g %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %8.0f\n",
               r.take.c_str(), r.method.c_str(), r.segments, r.truth_segments, r.max_error_rate,
               r.mean_error_rate, r.precision_60, r.recall_60, r.f1_60, r.f1_120, r.coverage,
               r.milliseconds);
@@ -94,7 +94,7 @@ struct CompareCommand {
   SegmenterOptions segmenter;
   std::string truth;
   std::string suite;
-  std::vector<std::string> methods{"paper", "pca", "ppca"};
+  std::vector<std::string> methods{"paper-whole-take", "pca", "ppca"};
 
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand(
@@ -138,7 +138,7 @@ struct StabilityCommand {
   TakeOptions take;
   SegmenterOptions segmenter;
   std::string suite;
-  std::vector<std::string> methods{"paper", "recurrence", "divergence"};
+  std::vector<std::string> methods{"paper-whole-take", "paper", "recurrence", "divergence"};
   PrefixStabilityParams stability;
   std::string format = "table";
 
@@ -165,7 +165,7 @@ struct StabilityCommand {
   void run() const {
     nlohmann::json takes = nlohmann::json::array();
     if (format == "table")
-      std::printf("%-8s %-10s %7s %9s %9s %9s\n", "take", "method", "changes", "median s",
+      std::printf("%-8s %-16s %7s %9s %9s %9s\n", "take", "method", "changes", "median s",
                   "max s", "transient");
     for (const SuiteEntry& entry : selected_takes(take, "", suite, false, "stability")) {
       const LoadedTake loaded = load_take(entry.take);
@@ -185,7 +185,7 @@ struct StabilityCommand {
         const double median = delays.empty() ? 0 : percentile(delays, 0.5);
         const double max = delays.empty() ? 0 : *std::max_element(delays.begin(), delays.end());
         if (format == "table")
-          std::printf("%-8s %-10s %7zu %9.2f %9.2f %9zu\n", loaded.name.c_str(), name.c_str(),
+          std::printf("%-8s %-16s %7zu %9.2f %9.2f %9zu\n", loaded.name.c_str(), name.c_str(),
                       result.boundaries.size(), median, max, result.transient.size());
         takes.push_back({{"take", loaded.name}, {"method", name}, {"frames", loaded.features.frames()},
                          {"prefixes", result.prefixes}, {"boundaries", boundaries},

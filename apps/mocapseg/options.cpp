@@ -56,8 +56,9 @@ void add_barbic_options(CLI::App& c, BarbicPcaParams& pca, BarbicPpcaParams& ppc
 void SegmenterOptions::add_to(CLI::App& c) {
   SegmenterParams& p = params_;
   c.add_option("--method", method_,
-               "change detector: paper (or double) | divergence | recurrence; or a whole other "
-               "segmenter: pca | ppca (Barbic et al. 2004)")
+               "change detector: recurrence | divergence | paper (or double: the paper's, as a "
+               "stream) | paper-whole-take (its steps over the whole take; offline only); or a "
+               "whole other segmenter: pca | ppca (Barbic et al. 2004)")
       ->capture_default_str();
   c.add_option("--window", p.divergence.window, "divergence: frames in each window")
       ->check(CLI::Range(2, 100000))->capture_default_str();
@@ -96,6 +97,14 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--scatter-over-frames", p.ccf.ppca.scatter_over_frames,
                "divide eq. (8)'s A^T A by the frame count")->capture_default_str();
   c.add_option("--sigma", p.ccf.sigma, "Gaussian smoothing sigma, frames (eq. 13)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  c.add_option("--ppca-window", p.ccf.window, "paper: frames of the sliding PPCA")
+      ->check(CLI::Range(24, 1 << 20))->capture_default_str();
+  c.add_option("--normalise-window", p.ccf.normalise_window,
+               "paper: frames whose CCF range sets the [0, 180] normalisation")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  c.add_option("--resolve-every", p.ccf.resolve_every,
+               "paper: frames between re-solves of the sliding PPCA's eigenvectors")
       ->check(CLI::PositiveNumber)->capture_default_str();
   c.add_option("--tval", p.coarse.tval, "coarse-segmentation threshold on [0, 180]")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -158,13 +167,6 @@ SegmenterParams SegmenterOptions::params() const {
 }
 
 void add_stream_options(CLI::App& command, StreamParams& stream) {
-    command.add_option("--ppca-window", stream.ppca_window, "sliding PPCA window, frames")
-        ->check(CLI::Range(24, 1 << 20))->capture_default_str();
-    command.add_option("--normalise-window", stream.normalise_window,
-                  "frames whose CCF range sets the [0, 180] normalisation")
-        ->check(CLI::PositiveNumber)->capture_default_str();
-    command.add_option("--resolve-every", stream.resolve_every, "eigenvector re-solve cadence, frames")
-        ->check(CLI::PositiveNumber)->capture_default_str();
     command.add_option("--history", stream.history, "frames of features kept for refinement")
         ->check(CLI::Range(256, 1 << 24))->capture_default_str();
     command.add_option("--stable-frames", stream.stable_frames,

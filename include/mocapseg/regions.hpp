@@ -47,6 +47,9 @@ struct Regions {
 /// keeps a frame. Offline and the stream separate pending regions with it.
 void separate_neighbours(PendingRegion& left, PendingRegion& right);
 
+/// The regions around a list of pending regions: sorted, separated (separate_neighbours) and
+/// clipped to the take, with a confidence region before, between and after them.
+[[nodiscard]] Regions regions_around(std::vector<PendingRegion> pending, int frames);
 /// Regions of a detector that fuses both feature sets into one candidate list: each candidate's
 /// window is its pending region (seen by both sets).
 [[nodiscard]] Regions build_fused_regions(const std::vector<Candidate>& candidates, int frames);

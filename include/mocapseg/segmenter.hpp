@@ -22,14 +22,20 @@ namespace mocapseg {
 /// The change detector that proposes boundaries; everything after it (regions, refinement,
 /// verification) is shared.
 enum class Method {
-  paper,       ///< the paper's CCF + coarse segmentation per feature set, then paired (look-ahead:
-               ///< the whole take offline)
+  /// The paper's CCF + coarse segmentation per feature set, then paired, as a stream: sliding
+  /// PPCA and [0, 180] range (CcfParams), look-ahead 3 sigma plus an extremum; offline is the
+  /// stream run to the take's end (StreamingSegmenter)
+  paper,
+  /// The same steps each over the whole take, as the paper prints them (look-ahead: the whole
+  /// take; offline only, the literal reference)
+  paper_whole_take,
   divergence,  ///< two-window KL divergence on both feature sets (look-ahead: one window)
   recurrence,  ///< do the poses after a frame recur before it (look-ahead: the `after` window)
   pca,         ///< Barbic et al.'s PCA-SVD on joint quaternions instead of the whole pipeline
   ppca,        ///< Barbic et al.'s PPCA on joint quaternions instead of the whole pipeline
 };
-/// Accepts every to_string name, and "double" (the paper's own name for its method) for paper.
+/// Accepts every to_string name ("paper-whole-take" for paper_whole_take), and "double" (the
+/// paper's own name for its method) for paper.
 [[nodiscard]] Method parse_method(const std::string& name);
 [[nodiscard]] std::string to_string(Method method);
 
@@ -91,8 +97,10 @@ struct Segmentation {
 
 [[nodiscard]] Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params);
 
-/// The detection stage alone (paper, recurrence, divergence): CCFs, candidates, score and
-/// regions, no refinement or verification. Throws std::invalid_argument for pca and ppca.
+/// The detection stage alone (paper_whole_take, recurrence, divergence): CCFs, candidates,
+/// score and regions, no refinement or verification. The paper's detector, whose stream
+/// refines each change as it goes, gives the stream's whole segmentation (segment_take).
+/// Throws std::invalid_argument for pca and ppca.
 [[nodiscard]] Segmentation detect_changes(const TakeFeatures& features,
                                           const SegmenterParams& params);
 

@@ -38,12 +38,6 @@ namespace mocapseg {
 
 struct StreamParams {
   SegmenterParams segmenter;  ///< the offline parameters the online steps share
-  int ppca_window = 600;      ///< W: frames of the sliding PPCA (5 s)
-  /// Frames whose smoothed CCF sets eq. (14)'s [0, 180] range (40 s): offline the whole take sets
-  /// it, so tval means "large against every behaviour seen"; a window of a few seconds would make
-  /// the small level changes inside one behaviour look large (measured in README).
-  int normalise_window = 4800;
-  int resolve_every = 30;     ///< eigenvectors re-solved every this many frames (0.25 s)
   int history = 1 << 14;      ///< frames of features kept for refinement (136 s at 120 fps)
   /// S: no new boundary for this long before refining (1.5 s): a minimum segment's worth, so
   /// a boundary that could still be merged away as too short is not refined yet.
@@ -98,18 +92,31 @@ struct CurvePoint {
 
 class StreamingSegmenter {
  public:
-  /// Throws std::invalid_argument for a method without a streaming form (pca, ppca).
+  /// Throws std::invalid_argument for a method without a streaming form (pca, ppca,
+  /// paper_whole_take).
   StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params);
+  /// A segmenter fed feature rows (push_features) instead of frames: offline's for the paper's
+  /// detector, which is this stream run to the take's end (segment_take).
+  explicit StreamingSegmenter(const StreamParams& params);
 
   /// Consumes one frame; returns the events it caused (valid until the next call). A channel
   /// value that is not finite (a device's NaN) takes that channel's last finite value (0 before
   /// any), so one bad frame cannot poison the windows it enters; such frames are counted.
+  /// Throws std::logic_error on a segmenter made without a skeleton.
   const std::vector<BoundaryEvent>& push(const Frame& frame);
+  /// Consumes one frame's features, as push() does once it has computed them.
+  const std::vector<BoundaryEvent>& push_features(const FeatureRow& angles,
+                                                  const FeatureRow& distances, double timestamp);
   /// Ends the stream: flushes the delayed steps and decides every boundary still pending.
   const std::vector<BoundaryEvent>& finish();
 
   /// The segmentation of the refined boundaries so far (after finish(): the whole take).
   [[nodiscard]] std::vector<Interval> segments() const;
+  /// After finish(), the take as offline reports it: the refined boundaries and segments, the
+  /// changes kept (their candidates and pending regions, with the confidence regions around
+  /// them) and, for the paper's detector, both normalised CCFs. Throws std::logic_error before
+  /// finish() or when the history no longer holds the take's first frame.
+  [[nodiscard]] Segmentation segmentation() const;
   [[nodiscard]] int frames() const { return frames_; }
   /// Frames pushed with a non-finite channel value, segmented with that value held.
   [[nodiscard]] int repaired_frames() const { return repaired_frames_; }
@@ -143,8 +150,9 @@ class StreamingSegmenter {
     /// normalised.
     [[nodiscard]] int smoothed() const { return smoothed_; }
     [[nodiscard]] double latest() const { return latest_; }
-    /// The normalised values held (the last `history` frames), by frame.
-    [[nodiscard]] const RingBuffer<double>& normalised() const { return normalised_; }
+    /// The normalised values of frames 0 to frames - 1 (after finish(), with the history
+    /// holding them all).
+    [[nodiscard]] Eigen::VectorXd normalised_curve(int frames) const;
 
    private:
     std::optional<Candidate> push_smoothed(double value);
@@ -195,6 +203,9 @@ class StreamingSegmenter {
     [[nodiscard]] int position() const { return refined ? frame : pending.provisional; }
   };
 
+  StreamingSegmenter(const Skeleton* skeleton, const StreamParams& params);
+  /// What push() and push_features() share, on angles_row_ and distances_row_.
+  const std::vector<BoundaryEvent>& push_rows(double timestamp);
   /// `channels`, or their copy with each non-finite value replaced by the channel's last finite
   /// one.
   [[nodiscard]] const double* finite_channels(const double* channels);
@@ -254,8 +265,9 @@ class StreamingSegmenter {
   void emit(EventType type, const Change& change, int frame);
 
   StreamParams params_;
-  Kinematics kinematics_;
-  FeatureExtractor extractor_;
+  // Frames to features; none when the segmenter is fed feature rows.
+  std::optional<Kinematics> kinematics_;
+  std::optional<FeatureExtractor> extractor_;
   JointPositions positions_;
   std::vector<double> last_finite_, held_channels_;  // per channel; sized once
   int repaired_frames_ = 0;
@@ -274,6 +286,7 @@ class StreamingSegmenter {
   std::vector<Change> changes_;  // in frame order; refined ones stay for segments()
   std::vector<BoundaryEvent> events_;
   int frames_ = 0;
+  bool finished_ = false;
   int next_id_ = 0;
   int open_peak_id_ = -1;  // the change of the score peak the picker last reported fresh
   int next_left_floor_ = 0;  // a retracted last change's bound, for the change that comes next
