@@ -32,7 +32,9 @@ if [ $# -eq 0 ]; then
     "--before 600" "--before 600 --min-segment 300" "--pending-before 0" "--gmm-context 180" \
     "--gmm-context 360" "--gmm-context 480" "--min-divergence 400" \
     "--divergence-floor 0.001 --min-divergence 1000" \
-    "--method divergence" "--method divergence --after 240" "--method divergence --gmm-context 480"
+    "--method divergence" "--method divergence --after 240" "--method divergence --gmm-context 480" \
+    "--method paper" "--method paper --refine likelihood" "--method paper --tval 12" \
+    "--method paper --ppca-window 1200" "--method paper --normalise-window 1200"
 fi
 starts='import json, sys; print(" ".join(str(s["start"]) for s in json.load(sys.stdin)["segments"][1:]))'
 last_line_starts='import json, sys; print(" ".join(str(s["start"]) for s in json.loads(sys.stdin.readlines()[-1])["segments"][1:]))'
