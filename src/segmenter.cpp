@@ -36,7 +36,8 @@ SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
   check_frame_rate(fps);
   const auto scale = [fps](int& frames) { frames = frames_at_rate(frames, fps); };
   p.ccf.sigma *= fps / kCmuFps;
-  for (int* frames : {&p.ccf.window, &p.ccf.resolve_every, &p.ccf.normalise_window}) scale(*frames);
+  for (int* frames : {&p.ccf.ppca_window, &p.ccf.resolve_every, &p.ccf.normalise_window})
+    scale(*frames);
   scale(p.divergence.window);
   for (int* frames : {&p.recurrence.before, &p.recurrence.after, &p.recurrence.step,
                       &p.recurrence.exclusion, &p.recurrence.pending, &p.recurrence.pending_before,
@@ -71,7 +72,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"q", p.ccf.ppca.q},
       {"scatter_over_frames", p.ccf.ppca.scatter_over_frames},
       {"sigma", p.ccf.sigma},
-      {"ccf_window", p.ccf.window},
+      {"ccf_ppca_window", p.ccf.ppca_window},
       {"resolve_every", p.ccf.resolve_every},
       {"normalise_window", p.ccf.normalise_window},
       {"tval", p.coarse.tval},
@@ -136,14 +137,16 @@ Segmentation segment_barbic(const TakeFeatures& features, const SegmenterParams&
   return result;
 }
 
-/// The paper's detector offline: its stream, fed the take's features, run to the end. S and L
-/// (StreamParams) are a minimum segment, as the stream's defaults; the end does not depend on
-/// when the refinements run.
+/// The paper's detector offline: its stream with the stream's defaults (S and L a minimum
+/// segment), fed the take's features, run to the end, with a history that holds the whole take.
 Segmentation segment_by_stream(const TakeFeatures& features, const SegmenterParams& params) {
+  if (params.refine.context <= 0)
+    throw std::invalid_argument("--method paper runs its stream, whose refinement needs a "
+                                "bounded context (--gmm-context above 0); whole confidence "
+                                "regions: --method paper-whole-take");
   StreamParams stream;
   stream.segmenter = params;
-  stream.history = std::max(stream.history, features.frames());
-  stream.stable_frames = stream.min_side = params.coarse.min_segment;
+  stream.history = std::max(features.frames(), 1);
   StreamingSegmenter segmenter(stream);
   for (int t = 0; t < features.frames(); ++t)
     (void)segmenter.push_features(features.angles.row(t), features.distances.row(t), 0.0);

@@ -42,7 +42,7 @@ std::string to_string(EventType type) {
 
 StreamingSegmenter::FeatureChannel::FeatureChannel(const StreamParams& params)
     : params_(params),
-      moments_(static_cast<std::size_t>(params.segmenter.ccf.window)),
+      moments_(static_cast<std::size_t>(params.segmenter.ccf.ppca_window)),
       smoother_(params.segmenter.ccf.sigma),
       range_(static_cast<std::size_t>(params.segmenter.ccf.normalise_window)),
       maxima_(OnlineExtrema::maxima(params.segmenter.coarse.hysteresis)),
@@ -109,7 +109,8 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::finish() {
 
 namespace {
 
-const StreamParams& streamable(const StreamParams& params) {
+/// The parameters checked for a stream, with S and L resolved (0: a minimum segment).
+StreamParams streamable(StreamParams params) {
   const Method method = params.segmenter.method;
   if (method == Method::pca || method == Method::ppca)
     throw std::invalid_argument("streaming: method '" + to_string(method) +
@@ -122,6 +123,8 @@ const StreamParams& streamable(const StreamParams& params) {
   if (params.segmenter.refine.context <= 0)
     throw std::invalid_argument("streaming: refinement needs a bounded context (--gmm-context "
                                 "above 0), got " + std::to_string(params.segmenter.refine.context));
+  for (int* frames : {&params.stable_frames, &params.min_side})
+    if (*frames == 0) *frames = params.segmenter.coarse.min_segment;
   return params;
 }
 
@@ -670,6 +673,7 @@ Segmentation StreamingSegmenter::segmentation() const {
   }
   result.regions = regions_around(std::move(pending), frames_);
   result.segments = segments_from_boundaries(result.boundaries, frames_);
+  result.boundaries = boundaries_from_segments(result.segments);
   if (!uses_score_peaks(params_)) {
     result.angle_ccf.normalised = angle_channel_.normalised_curve(frames_);
     result.distance_ccf.normalised = distance_channel_.normalised_curve(frames_);

@@ -45,7 +45,7 @@ TEST(AtFrameRate, ScalesEveryFrameCountAndNothingElse) {
   EXPECT_EQ(s.refine.context, d.refine.context / 2);
   EXPECT_EQ(s.verify.sample_step, d.verify.sample_step / 2);
   EXPECT_DOUBLE_EQ(s.ccf.sigma, d.ccf.sigma / 2);
-  EXPECT_EQ(s.ccf.window, d.ccf.window / 2);
+  EXPECT_EQ(s.ccf.ppca_window, d.ccf.ppca_window / 2);
   EXPECT_EQ(s.ccf.normalise_window, d.ccf.normalise_window / 2);
   EXPECT_EQ(s.ccf.resolve_every, d.ccf.resolve_every / 2);
   EXPECT_EQ(s.pca.initial_frames, d.pca.initial_frames / 2);

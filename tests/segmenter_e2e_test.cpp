@@ -72,7 +72,8 @@ TEST(SegmenterEndToEnd, AMirroredTakeIsCutAtTheSameFrames) {
     for (const Method method : {Method::recurrence, Method::paper_whole_take}) {
       SegmenterParams params;
       params.method = method;
-      EXPECT_EQ(segment_take(mirrored, params).boundaries, segment_take(features, params).boundaries)
+      EXPECT_EQ(segment_take(mirrored, params).boundaries,
+                segment_take(features, params).boundaries)
           << take.take << ", " << to_string(method);
     }
   }

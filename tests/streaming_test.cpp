@@ -226,9 +226,10 @@ TEST_P(StreamingOnTake, EveryBoundaryIsDecidedBeforeTheEndUnlessItIsNearIt) {
 // With the defaults (the recurrence detector, the nearest-pose split over 2 s of each side),
 // offline is the stream run to its end: the same segments, to the frame; with the divergence
 // detector too, and with the paper's, whose offline segmenter is its stream fed the take's
-// features (from the frames' channels here). A boundary is refined once its right side has L frames and revised on offline's
-// 2 s, or before the next change is found and revised once it is: on 14_14 the twist's
-// recurrence cuts come 250-300 frames apart, so at least one is revised there.
+// features (here the stream computes them from the frames' channels). A boundary is refined
+// once its right side has L frames and revised on offline's 2 s, or before the next change is
+// found and revised once it is: on 14_14 the twist's recurrence cuts come 250-300 frames
+// apart, so at least one is revised there.
 TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   for (const auto& [asf, amc] : {std::pair{"cmu/13.asf", "cmu/13_30.amc"},
@@ -357,7 +358,8 @@ TEST(Streaming, MethodsWithoutAStreamingFormAreRefused) {
   StreamParams params;
   for (const Method method : {Method::pca, Method::ppca, Method::paper_whole_take}) {
     params.segmenter.method = method;
-    EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument) << to_string(method);
+    EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument)
+        << to_string(method);
   }
 }
 
@@ -367,25 +369,24 @@ TEST(Streaming, AFeatureFedSegmenterRefusesFramesAndATakeLongerThanItsHistory) {
   StreamParams params;
   params.segmenter.method = Method::paper;
   params.history = 256;
-  StreamingSegmenter segmenter(params);
   const TakeFeatures f = synthetic(300, [](int t, int) { return t < 150 ? 0.0 : 1.0; },
                                    [](int, int) { return 0.3; });
+  StreamingSegmenter fits_history(params), longer_than_history(params);
   const std::vector<double> channels(6, 0.0);
-  EXPECT_THROW((void)segmenter.push({channels.data(), 0, 0.0}), std::logic_error);
-  StreamingSegmenter whole(params);
+  EXPECT_THROW((void)fits_history.push({channels.data(), 0, 0.0}), std::logic_error);
   for (int t = 0; t < 256; ++t) {
-    (void)segmenter.push_features(f.angles.row(t), f.distances.row(t), t / 120.0);
-    (void)whole.push_features(f.angles.row(t), f.distances.row(t), t / 120.0);
+    (void)fits_history.push_features(f.angles.row(t), f.distances.row(t), t / 120.0);
+    (void)longer_than_history.push_features(f.angles.row(t), f.distances.row(t), t / 120.0);
   }
-  EXPECT_THROW((void)whole.segmentation(), std::logic_error);  // before finish()
-  (void)whole.finish();
-  const Segmentation held = whole.segmentation();
+  EXPECT_THROW((void)fits_history.segmentation(), std::logic_error);  // before finish()
+  (void)fits_history.finish();
+  const Segmentation held = fits_history.segmentation();
   EXPECT_EQ(held.frames, 256);
   EXPECT_EQ(held.angle_ccf.normalised.size(), 256);
   EXPECT_EQ(held.regions.confidence.size(), held.regions.pending.size() + 1);
-  (void)segmenter.push_features(f.angles.row(256), f.distances.row(256), 256 / 120.0);
-  (void)segmenter.finish();
-  EXPECT_THROW((void)segmenter.segmentation(), std::logic_error);
+  (void)longer_than_history.push_features(f.angles.row(256), f.distances.row(256), 256 / 120.0);
+  (void)longer_than_history.finish();
+  EXPECT_THROW((void)longer_than_history.segmentation(), std::logic_error);
 }
 
 // Offline's whole confidence regions (context 0, the paper's) are unbounded: a stream refuses them.

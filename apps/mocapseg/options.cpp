@@ -98,7 +98,7 @@ void SegmenterOptions::add_to(CLI::App& c) {
                "divide eq. (8)'s A^T A by the frame count")->capture_default_str();
   c.add_option("--sigma", p.ccf.sigma, "Gaussian smoothing sigma, frames (eq. 13)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  c.add_option("--ppca-window", p.ccf.window, "paper: frames of the sliding PPCA")
+  c.add_option("--ppca-window", p.ccf.ppca_window, "paper: frames of the sliding PPCA")
       ->check(CLI::Range(24, 1 << 20))->capture_default_str();
   c.add_option("--normalise-window", p.ccf.normalise_window,
                "paper: frames whose CCF range sets the [0, 180] normalisation")
@@ -170,10 +170,11 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
     command.add_option("--history", stream.history, "frames of features kept for refinement")
         ->check(CLI::Range(256, 1 << 24))->capture_default_str();
     command.add_option("--stable-frames", stream.stable_frames,
-                  "S: frames without a new boundary before refining")
+                  "S: frames without a new boundary before refining (0 = --min-segment)")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
     command.add_option("--min-side", stream.min_side,
-                  "L: frames each side needs before refining (the right at least --gmm-context)")
+                  "L: frames each side needs before refining, the right then again at "
+                  "--gmm-context (0 = --min-segment)")
         ->check(CLI::NonNegativeNumber)->capture_default_str();
     command.add_option("--refine-delay", stream.refine_delay,
                   "frames from deciding a refinement to its event")

@@ -62,11 +62,12 @@ struct CcfParams {
   double sigma = 7.0;  ///< eq. (13)'s mu_2, frames (paper section 5: 7)
   // The paper's detector as a stream (Method::paper, offline too): its PPCA and [0, 180] range
   // slide with the take. Method::paper_whole_take fits both to the whole take instead.
-  int window = 600;        ///< W: frames of the sliding PPCA (5 s)
+  int ppca_window = 600;   ///< W: frames of the sliding PPCA (5 s)
   int resolve_every = 30;  ///< its eigenvectors are re-solved every this many frames (0.25 s)
-  /// Frames whose smoothed CCF sets eq. (14)'s [0, 180] range (40 s): the whole take would set
-  /// it offline, so tval means "large against every behaviour seen"; a window of a few seconds
-  /// would make the small level changes inside one behaviour look large (measured in README).
+  /// Frames whose smoothed CCF sets eq. (14)'s [0, 180] range (40 s), so tval means "large
+  /// against every behaviour of the last 40 s", close to the whole take's "every behaviour";
+  /// a window of a few seconds would make the small level changes inside one behaviour look
+  /// large (measured in README).
   int normalise_window = 4800;
 };
 

@@ -1,5 +1,7 @@
-// The offline double-feature segmenter (Peng & Liu 2013): features -> two CCFs -> coarse
-// candidates -> confidence/pending regions -> GMM refinement -> segments. Barbic et al.'s PCA and
+// The offline double-feature segmenter (Peng & Liu 2013): features -> a change detector (two
+// CCFs and their coarse candidates, or a scale-free score) -> confidence/pending regions ->
+// refinement -> verification -> segments. With the paper's detector as a stream (Method::paper)
+// the whole chain is the streaming segmenter run to the take's end. Barbic et al.'s PCA and
 // PPCA segmenters (barbic.hpp) are the alternatives it is compared against.
 #pragma once
 
@@ -20,7 +22,7 @@
 namespace mocapseg {
 
 /// The change detector that proposes boundaries; everything after it (regions, refinement,
-/// verification) is shared.
+/// verification) is shared, by the offline chain and the stream.
 enum class Method {
   /// The paper's CCF + coarse segmentation per feature set, then paired, as a stream: sliding
   /// PPCA and [0, 180] range (CcfParams), look-ahead 3 sigma plus an extremum; offline is the

@@ -1,7 +1,9 @@
 // How causal a change detector is: its detection stage run on growing prefixes of a take, as a
 // stream that re-ran it on everything seen so far would run it. A detector with a bounded
 // look-ahead finds each boundary a fixed delay after it and keeps it; one with global steps (the
-// paper's whole-take PPCA and [0, 180] range) moves and drops boundaries as the take goes on.
+// paper's whole-take PPCA and [0, 180] range, Method::paper_whole_take) moves and drops
+// boundaries as the take goes on. Method::paper's detection stage is its whole stream
+// (detect_changes), so its prefixes report the boundaries that stream keeps.
 #pragma once
 
 #include <vector>

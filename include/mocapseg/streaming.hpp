@@ -1,9 +1,9 @@
-// The streaming segmenter: frames arrive one at a time; push() returns the boundary events each
-// frame causes. Online counterparts of the offline steps, each with a fixed delay. The paper's
-// detector (Method::paper):
+// The streaming segmenter: frames (or, offline, their feature rows) arrive one at a time; push()
+// returns the boundary events each frame causes. Online counterparts of the offline steps, each
+// with a fixed delay. The paper's detector (Method::paper, whose offline form is this stream):
 //   features (0) -> sliding-window PPCA projection (0) -> Gaussian smoothing (3 sigma frames)
-//   -> normalisation to [0, 180] over the PPCA window (0) -> extrema (1 frame, more with
-//   hysteresis) -> run test and cut merge (RunWalker, CutMerger: shared with offline)
+//   -> normalisation to [0, 180] over the last normalise_window values (0) -> extrema (1 frame,
+//   more with hysteresis) -> run test and cut merge (RunWalker, CutMerger: shared with offline)
 //   -> pairing of the two feature sets into pending regions -> provisional event.
 // The scale-free detectors (Method::recurrence, Method::divergence), the same classes as offline:
 //   features (0) -> RecurrenceDetector (`after` frames) or DivergenceDetector (`window` - 1)
@@ -39,15 +39,16 @@ namespace mocapseg {
 struct StreamParams {
   SegmenterParams segmenter;  ///< the offline parameters the online steps share
   int history = 1 << 14;      ///< frames of features kept for refinement (136 s at 120 fps)
-  /// S: no new boundary for this long before refining (1.5 s): a minimum segment's worth, so
-  /// a boundary that could still be merged away as too short is not refined yet.
-  int stable_frames = 180;
+  /// S: no new boundary for this long before refining; 0 (the default): a minimum segment
+  /// (coarse.min_segment, 1.5 s), so that a boundary that could still be merged away as too
+  /// short is not refined yet.
+  int stable_frames = 0;
   /// L: frames each confidence region needs before refining (unless a settled neighbour bounds
   /// it). Where refinement models more on the right (RefineParams::context, 2 s), the boundary
   /// is refined again once those frames have come, so that it ends on the frames offline's
   /// refinement models; refining at L instead of waiting for them gives the refined event
-  /// sooner.
-  int min_side = 180;
+  /// sooner. 0 (the default): a minimum segment.
+  int min_side = 0;
   /// Frames between deciding to refine a boundary and the refined (or retracted) event (0.1 s).
   /// The decision snapshots its inputs, so the outcome is the same whether the GMM fits run on
   /// a worker thread meanwhile (`async_refinement`, the live runtime's choice: the segmenter
@@ -58,8 +59,8 @@ struct StreamParams {
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);
 
-/// at_frame_rate of the segmenter's parameters and of the streaming frame counts (windows,
-/// cadence, S, L, context, refinement delay). `history` is a memory budget, kept in frames.
+/// at_frame_rate of the segmenter's parameters and of the streaming frame counts (S, L,
+/// refinement delay). `history` is a memory budget, kept in frames.
 [[nodiscard]] StreamParams at_frame_rate(StreamParams params, double fps);
 
 /// A boundary's events: provisional, then refined (again when a revision moves it) or
@@ -104,7 +105,9 @@ class StreamingSegmenter {
   /// any), so one bad frame cannot poison the windows it enters; such frames are counted.
   /// Throws std::logic_error on a segmenter made without a skeleton.
   const std::vector<BoundaryEvent>& push(const Frame& frame);
-  /// Consumes one frame's features, as push() does once it has computed them.
+  /// Consumes one frame's features, as push() does once it has computed them. The rows must be
+  /// finite (offline features are: the readers refuse non-finite values); nothing is repaired,
+  /// and a segmenter fed this way has no pose (positions()) or channels (segmented_channels()).
   const std::vector<BoundaryEvent>& push_features(const FeatureRow& angles,
                                                   const FeatureRow& distances, double timestamp);
   /// Ends the stream: flushes the delayed steps and decides every boundary still pending.
