@@ -405,6 +405,23 @@ TEST(Cli, StabilityReportsWhenEachBoundarySettlesAndRecordsItsParameters) {
   EXPECT_NE(run_cli("stability --methods paper").exit_code, 0);  // no take given
 }
 
+// The paper's steps over the whole take run offline only: the stream commands refuse them and
+// name the method that streams them.
+TEST(Cli, ThePapersWholeTakeStepsSegmentOfflineAndTheStreamRefusesThem) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string args =
+      take_args(testing::data_path("cmu/13_30.amc")) + " --method paper-whole-take";
+  const CliRun offline = run_cli("segment " + args + " --frames 1200 2>/dev/null");
+  ASSERT_EQ(offline.exit_code, 0) << offline.output;
+  EXPECT_EQ(nlohmann::json::parse(offline.output)["params"]["method"], "paper-whole-take");
+  for (const char* command : {"stream", "replay --speed max"}) {
+    const CliRun streamed = run_cli(std::string(command) + " " + args + " 2>&1");
+    EXPECT_NE(streamed.exit_code, 0) << command;
+    EXPECT_NE(streamed.output.find("'paper' is its stream"), std::string::npos)
+        << command << ": " << streamed.output;
+  }
+}
+
 TEST(Cli, UnknownOptionValueIsRejected) {
   const CliRun run = run_cli("segment --asf a --amc b --refine sideways");
   EXPECT_NE(run.exit_code, 0);
