@@ -663,17 +663,16 @@ Segmentation StreamingSegmenter::segmentation() const {
                            "first frame");
   Segmentation result;
   result.frames = frames_;
+  result.segments = segments();
+  result.boundaries = boundaries_from_segments(result.segments);
   std::vector<PendingRegion> pending;
   for (const Change& c : changes_) {
     if (!c.refined) continue;
-    result.boundaries.push_back(c.frame);
     pending.push_back(c.pending);
     if (c.angle) result.angle_candidates.push_back(*c.angle);
     if (c.distance) result.distance_candidates.push_back(*c.distance);
   }
   result.regions = regions_around(std::move(pending), frames_);
-  result.segments = segments_from_boundaries(result.boundaries, frames_);
-  result.boundaries = boundaries_from_segments(result.segments);
   if (!uses_score_peaks(params_)) {
     result.angle_ccf.normalised = angle_channel_.normalised_curve(frames_);
     result.distance_ccf.normalised = distance_channel_.normalised_curve(frames_);
