@@ -1,6 +1,7 @@
 #include "mocapseg/recurrence.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -11,11 +12,12 @@ namespace {
 
 RecurrenceParams checked(const RecurrenceParams& params) {
   if (params.step < 1 || params.before < 2 * params.step || params.after < 2 * params.step ||
-      params.exclusion < 0)
+      params.exclusion < 0 || !(params.path_exclusion >= 0) || std::isinf(params.path_exclusion))
     throw std::invalid_argument(
-        "recurrence: need step >= 1, before and after >= 2 steps, exclusion >= 0 (got before " +
-        std::to_string(params.before) + ", after " + std::to_string(params.after) + ", step " +
-        std::to_string(params.step) + ")");
+        "recurrence: need step >= 1, before and after >= 2 steps, exclusion and path exclusion "
+        ">= 0 (got before " + std::to_string(params.before) + ", after " +
+        std::to_string(params.after) + ", step " + std::to_string(params.step) +
+        ", path exclusion " + std::to_string(params.path_exclusion) + ")");
   return params;
 }
 
@@ -29,6 +31,7 @@ RecurrenceDetector::RecurrenceDetector(const RecurrenceParams& params)
       min_samples_(std::max(2, after_samples_ / 2)),
       capacity_(before_samples_ + after_samples_),
       poses_(static_cast<std::size_t>(capacity_)),
+      path_(static_cast<std::size_t>(capacity_)),
       distance_(capacity_, capacity_),
       mirror_(mirror_permutation()) {}
 
@@ -58,6 +61,12 @@ std::vector<RecurrenceDetector::Score> RecurrenceDetector::finish() {
 void RecurrenceDetector::add_sample(const PoseRow& pose) {
   const int newest = samples_++;
   const int s = slot(newest);
+  if (newest == 0) {
+    path_[0] = 0.0;
+  } else {
+    const auto previous = static_cast<std::size_t>(slot(newest - 1));
+    path_[static_cast<std::size_t>(s)] = path_[previous] + (pose - poses_[previous]).norm();
+  }
   poses_[static_cast<std::size_t>(s)] = pose;
   PoseRow mirrored;
   for (int d = 0; d < 2 * kFeatureDims; ++d) mirrored[d] = pose[mirror_[static_cast<std::size_t>(d)]];
@@ -72,6 +81,13 @@ void RecurrenceDetector::add_sample(const PoseRow& pose) {
   }
 }
 
+bool RecurrenceDetector::same_moment(int a, int b) const {
+  if (std::abs(a - b) <= exclusion_samples_) return true;
+  const double travelled = std::abs(path_[static_cast<std::size_t>(slot(a))] -
+                                    path_[static_cast<std::size_t>(slot(b))]);
+  return travelled < params_.path_exclusion;
+}
+
 double RecurrenceDetector::mean_nearest(int first_a, int count_a, int first_b, int count_b,
                                         bool within) const {
   double sum = 0;
@@ -79,7 +95,7 @@ double RecurrenceDetector::mean_nearest(int first_a, int count_a, int first_b, i
   for (int a = first_a; a < first_a + count_a; ++a) {
     double nearest = std::numeric_limits<double>::infinity();
     for (int b = first_b; b < first_b + count_b; ++b)
-      if (!within || std::abs(a - b) > exclusion_samples_)
+      if (!within || !same_moment(a, b))
         nearest = std::min(nearest, distance_(slot(a), slot(b)));
     if (nearest < std::numeric_limits<double>::infinity()) {
       sum += nearest;

@@ -64,6 +64,7 @@ nlohmann::json to_json(const SegmenterParams& p) {
       {"recurrence_after", p.recurrence.after},
       {"recurrence_step", p.recurrence.step},
       {"recurrence_exclusion", p.recurrence.exclusion},
+      {"recurrence_path_exclusion", p.recurrence.path_exclusion},
       {"recurrence_mirror", p.recurrence.mirror},
       {"recurrence_threshold", p.recurrence.threshold},
       {"recurrence_pending", p.recurrence.pending},

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "mocapseg/divergence.hpp"
@@ -83,6 +84,44 @@ TEST(RecurrenceDetector, ScoreIsTheSameInAnyUnits) {
   f.distances *= 10.0;  // a ratio of distances: one scale for the whole pose cancels
   const Eigen::VectorXd after = recurrence_score(f, RecurrenceParams{});
   EXPECT_LT((before - after).cwiseAbs().maxCoeff(), 1e-9 * before.cwiseAbs().maxCoeff());
+}
+
+/// A slow, smooth swing (6 s a cycle, longer than both windows): 0.2 s of it covers less path
+/// than the default path exclusion, so the path decides which poses are the same moment.
+TakeFeatures slow_swing() {
+  TakeFeatures f = synthetic(2400, [](int, int) { return 0.0; }, [](int, int) { return 0.0; });
+  for (int t = 0; t < f.frames(); ++t)
+    for (int d = 0; d < 4; ++d)
+      f.angles(t, d) = 0.5 * std::sin(2 * std::numbers::pi * (t + 180.0 * d) / 720);
+  return f;
+}
+
+TEST(RecurrenceDetector, PosesNearerAlongTheMotionThanThePathExclusionAreNotNeighbours) {
+  auto f = slow_swing();
+  RecurrenceParams time_alone;
+  time_alone.path_exclusion = 0;
+  const Eigen::VectorXd by_time = recurrence_score(f, time_alone);
+  const Eigen::VectorXd by_path = recurrence_score(f, RecurrenceParams{});
+  // Leaving out the poses the motion has barely moved from makes the within distance larger,
+  // never smaller, so the score can only fall.
+  EXPECT_GT((by_time - by_path).maxCoeff(), 0.5) << "the path must matter for this motion";
+  EXPECT_GE((by_time - by_path).minCoeff(), -1e-12);
+  // The path exclusion is a length in the poses' own units: scaled with them, it gives the same
+  // score; left as it is, it excludes less of the larger motion.
+  f.angles *= 10.0;
+  RecurrenceParams scaled;
+  scaled.path_exclusion *= 10.0;
+  const Eigen::VectorXd in_other_units = recurrence_score(f, scaled);
+  EXPECT_LT((in_other_units - by_path).cwiseAbs().maxCoeff(), 1e-9 * by_path.maxCoeff());
+  EXPECT_GT((recurrence_score(f, RecurrenceParams{}) - by_path).cwiseAbs().maxCoeff(), 0.5);
+}
+
+TEST(RecurrenceDetector, RejectsANegativeOrNonFinitePathExclusion) {
+  for (const double length : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    RecurrenceParams params;
+    params.path_exclusion = length;
+    EXPECT_THROW(RecurrenceDetector{params}, std::invalid_argument) << length;
+  }
 }
 
 TEST(RecurrenceDetector, ScoreOfAFrameComesAfterItsLookAhead) {

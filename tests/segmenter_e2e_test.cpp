@@ -1,10 +1,15 @@
 // End-to-end: the offline segmenter with default parameters on the three labelled shared takes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <numeric>
+#include <vector>
 
 #include "data_paths.hpp"
 #include "mocapseg/evaluation.hpp"
+#include "mocapseg/recurrence.hpp"
 #include "mocapseg/segmenter.hpp"
 
 namespace mocapseg {
@@ -76,6 +81,62 @@ TEST(SegmenterEndToEnd, AMirroredTakeIsCutAtTheSameFrames) {
                 segment_take(features, params).boundaries)
           << take.take << ", " << to_string(method);
     }
+  }
+}
+
+// 13_30 performed 1.25 times as slowly (every duration the segmenter measures counted at 96 fps,
+// as scripts/tempo-check.sh does): its twist turns slowly enough that 0.2 s of it is still one
+// moment, and with time alone deciding that, the twist is cut in two.
+TEST(SegmenterEndToEnd, ASlowerPerformanceIsCutAtTheHumanBoundaries) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const testing::SharedTake& take = testing::kSharedTakes[0];
+  const Skeleton skeleton = read_asf(data_path("cmu/" + take.subject + ".asf"));
+  const Motion motion = read_amc(data_path("cmu/" + take.take + ".amc"), skeleton);
+  const TakeFeatures features = compute_features(skeleton, motion);
+  const Truth truth = read_truth(data_path("truth/" + take.take + ".txt"), motion.frames());
+  const auto at_60 = [&](const SegmenterParams& params) {
+    return evaluate(segment_take(features, at_frame_rate(params, 96)).segments, truth).at_60;
+  };
+  const BoundaryScore slower = at_60(SegmenterParams{});
+  EXPECT_EQ(slower.detected, slower.truth);
+  EXPECT_DOUBLE_EQ(slower.f1, 1.0);
+  SegmenterParams time_alone;
+  time_alone.recurrence.path_exclusion = 0;
+  EXPECT_GT(at_60(time_alone).detected, slower.truth) << "the test must need the path exclusion";
+}
+
+// The reason for the path exclusion's default (recurrence.hpp): it is about the slowest tenth
+// of the labelled takes' motion per 0.2 s, measured as the detector measures its path (poses of
+// both feature sets every `step` frames, distances from sample to sample). Prints the figures
+// docs/accuracy.md quotes.
+TEST(SegmenterEndToEnd, ThePathExclusionIsAmongTheSlowestMomentsOfTheLabelledTakes) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const RecurrenceParams params;
+  const int samples_per_exclusion = params.exclusion / params.step;
+  for (const auto& take : testing::kSharedTakes) {
+    const Skeleton skeleton = read_asf(data_path("cmu/" + take.subject + ".asf"));
+    const TakeFeatures f =
+        compute_features(skeleton, read_amc(data_path("cmu/" + take.take + ".amc"), skeleton));
+    std::vector<double> step_lengths;
+    for (int t = params.step; t < f.frames(); t += params.step) {
+      PoseRow change;
+      change << f.angles.row(t) - f.angles.row(t - params.step),
+          f.distances.row(t) - f.distances.row(t - params.step);
+      step_lengths.push_back(change.norm());
+    }
+    std::vector<double> per_exclusion;
+    for (std::size_t i = samples_per_exclusion; i <= step_lengths.size(); ++i)
+      per_exclusion.push_back(std::accumulate(step_lengths.begin() + static_cast<long>(i) - samples_per_exclusion,
+                                              step_lengths.begin() + static_cast<long>(i), 0.0));
+    std::sort(per_exclusion.begin(), per_exclusion.end());
+    const auto percentile = [&](double q) {
+      return per_exclusion[static_cast<std::size_t>(q * static_cast<double>(per_exclusion.size() - 1))];
+    };
+    std::printf("%s: path per 0.2 s, percentiles 5 / 10 / 25 / 50: %.2f / %.2f / %.2f / %.2f\n",
+                take.take.c_str(), percentile(0.05), percentile(0.10), percentile(0.25),
+                percentile(0.50));
+    EXPECT_GE(params.path_exclusion, percentile(0.05)) << take.take;
+    EXPECT_LE(params.path_exclusion, percentile(0.25)) << take.take;
   }
 }
 

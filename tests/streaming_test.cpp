@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <type_traits>
 #include <utility>
 
 #include "data_paths.hpp"
@@ -270,6 +271,10 @@ TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheC
   StreamParams params;
   params.segmenter.recurrence.before = 600;
   params.segmenter.coarse.min_segment = 300;
+  // With poses 0.2 s apart never one moment (the default until 2026-12-18), this 14_14 has a peak
+  // that a higher one within the minimum segment after it supersedes; with the path exclusion
+  // there is none to supersede.
+  params.segmenter.recurrence.path_exclusion = 0;
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
   for (const int confirmation : {0, 60, 120}) {
     params.segmenter.recurrence.confirmation = confirmation;
@@ -395,6 +400,23 @@ TEST(Streaming, AnUnboundedRefinementContextIsRefused) {
   params.segmenter.refine.context = 0;
   EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument);
 }
+
+// The paper's detector re-solves its PPCA every resolve_every frames: 0 would divide by zero.
+TEST(Streaming, ThePapersDetectorRefusesAResolveCadenceBelowOneFrame) {
+  StreamParams params;
+  params.segmenter.method = Method::paper;
+  params.segmenter.ccf.resolve_every = 0;
+  EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument);
+  const TakeFeatures f = synthetic(60, [](int t, int) { return t < 30 ? 0.0 : 1.0; },
+                                   [](int, int) { return 0.3; });
+  EXPECT_THROW((void)segment_take(f, params.segmenter), std::invalid_argument);
+}
+
+// Its feature channels refer to its own parameters, which a copy or a move would leave behind.
+static_assert(!std::is_copy_constructible_v<StreamingSegmenter> &&
+              !std::is_move_constructible_v<StreamingSegmenter> &&
+              !std::is_copy_assignable_v<StreamingSegmenter> &&
+              !std::is_move_assignable_v<StreamingSegmenter>);
 
 }  // namespace
 }  // namespace mocapseg

@@ -77,6 +77,10 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--exclusion", p.recurrence.exclusion,
                "recurrence: frames apart before two poses of one window are neighbours")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  c.add_option("--path-exclusion", p.recurrence.path_exclusion,
+               "recurrence: path length (radians and metres) the motion must cover between two "
+               "poses of one window before they are neighbours (0: time alone)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   c.add_option("--mirror", p.recurrence.mirror, "recurrence: left-right mirrored poses match")
       ->capture_default_str();
   c.add_option("--recurrence-threshold", p.recurrence.threshold,

@@ -6,14 +6,16 @@
 // is compared with its nearest pose in the other window, left-right mirrored poses counting as
 // the same (a knee raise on the left leg recurs as one on the right). The score is the mean
 // nearest-pose distance across the windows over the mean nearest-pose distance within each window
-// (poses closer in time than `exclusion` left out, so that a pose is not its own neighbour).
+// (poses closer in time than `exclusion`, or nearer along the motion's path than
+// `path_exclusion`, left out, so that a pose is not its own neighbour).
 //
 // Why this statistic: a periodic or alternating behaviour (jumping jacks, knee raises, walking
 // with turns) revisits the same poses, so across and within distances agree and the score stays
 // near 1 whatever the behaviour's speed or range; a new behaviour brings poses the past window
 // never held. Being a ratio of two distances in the same units, the score is unit-free: a
 // threshold of 2 means "the new motion is twice as far from anything just seen as the motion is
-// from itself" on every take, unlike a threshold on the paper's [0, 180] scale.
+// from itself" on every take, unlike a threshold on the paper's [0, 180] scale. (Only which
+// poses count as one moment is a length in the poses' units: `path_exclusion`.)
 //
 // Look-ahead: `after` frames (the score of frame t is known when frame t + after - step arrives,
 // the last sample of window B), plus the peak's confirmation. The same RecurrenceDetector serves
@@ -42,6 +44,16 @@ struct RecurrenceParams {
   int step = 4;
   /// Within a window, poses closer in time than this many frames (0.2 s) are not neighbours.
   int exclusion = 24;
+  /// Nor are poses the motion between which covers less than this path length (the sum of the
+  /// pose distances from sample to sample, in the poses' units: radians and metres). A pose
+  /// 0.2 s away is still the same moment where the motion is slow (a hold, a turning point, a
+  /// slower performer), and there the time alone made a pose its own neighbour: the within
+  /// distance shrank and the score rose with no change of behaviour. 0.25 is about the slowest
+  /// tenth of the motion per 0.2 s on the labelled takes (0.25-0.30), so at CMU's tempo it
+  /// reaches past 0.2 s only in the slowest moments. It leaves the labelled takes' boundaries
+  /// as they are and cuts takes slowed 1.25 and 1.5 times less often (README, "slower and
+  /// faster actors"); 0 = time alone.
+  double path_exclusion = 0.25;
   /// Compare each pose with the other's left-right mirror too (the smaller distance counts).
   bool mirror = true;
   /// Peak threshold on the score (unit-free; 1 = the new motion recurs as well as the old).
@@ -93,6 +105,9 @@ class RecurrenceDetector {
 
  private:
   [[nodiscard]] int slot(int sample) const { return sample % capacity_; }
+  /// Whether two samples of one window are too near, in time or along the path, to be
+  /// neighbours.
+  [[nodiscard]] bool same_moment(int a, int b) const;
   void add_sample(const PoseRow& pose);
   [[nodiscard]] std::optional<double> score_at(int sample, int samples_after) const;
   [[nodiscard]] double mean_nearest(int first_a, int count_a, int first_b, int count_b,
@@ -104,6 +119,7 @@ class RecurrenceDetector {
   int frames_ = 0;
   int samples_ = 0;  // samples added so far; sample s is frame s * step
   std::vector<PoseRow> poses_;         // ring of the last capacity_ samples
+  std::vector<double> path_;           // ring: path length from the first sample to each
   Eigen::MatrixXd distance_;           // capacity_ x capacity_, by ring slot
   std::array<int, 2 * kFeatureDims> mirror_{};
 };
