@@ -1,11 +1,9 @@
 #include "mocapseg/acclaim.hpp"
 
-#include <charconv>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <numbers>
-#include <sstream>
+#include <optional>
 
 #include "shortest_number.hpp"
 #include "text_lines.hpp"
@@ -17,6 +15,14 @@ ParseError::ParseError(const std::string& file, int line, const std::string& mes
                          message),
       file_(file),
       line_(line) {}
+
+void Skeleton::number_channels() {
+  channels = 0;
+  for (Bone& bone : bones) {
+    bone.first_channel = channels;
+    channels += static_cast<int>(bone.dofs.size());
+  }
+}
 
 int Skeleton::find(std::string_view bone_name) const {
   for (std::size_t i = 0; i < bones.size(); ++i)
@@ -34,7 +40,6 @@ int Skeleton::index_of(std::string_view bone_name) const {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMetresPerInch = 0.0254;
 
 Eigen::Matrix3d axis_rotation(char axis, double radians) {
@@ -277,12 +282,7 @@ class AsfParser {
     skeleton_.metres_per_unit = metres_per_unit();
     skeleton_.radians_per_unit = angle_scale();
     sort_parents_first();
-    int channel = 0;
-    for (Bone& bone : skeleton_.bones) {
-      bone.first_channel = channel;
-      channel += static_cast<int>(bone.dofs.size());
-    }
-    skeleton_.channels = channel;
+    skeleton_.number_channels();
   }
 
   void sort_parents_first() {
@@ -327,7 +327,7 @@ class AsfParser {
   }
 
   double metres_per_unit() const { return kMetresPerInch / length_unit_; }
-  double angle_scale() const { return degrees_ ? kPi / 180.0 : 1.0; }
+  double angle_scale() const { return degrees_ ? std::numbers::pi / 180.0 : 1.0; }
 
   TextLines lines_;
   std::string source_;
@@ -407,7 +407,7 @@ class AmcParser {
     int bones_read = 0;
     while (bones_read < bones_with_dofs_) {
       if (!next_content_line()) return FrameStatus::truncated;
-      if (is_integer(lines_.tokens()[0]))
+      if (parse_int(lines_.tokens()[0]))
         fail("frame " + std::to_string(expected_number_) + " has " + std::to_string(bones_read) +
              " of " + std::to_string(bones_with_dofs_) + " bones before the next frame number");
       const int bone = read_bone_line(row, seen);
@@ -427,7 +427,7 @@ class AmcParser {
         if (std::string_view(bone.name).starts_with(token)) return true;
       return false;
     }
-    return token.find_first_not_of("0123456789+-.eE") == std::string_view::npos;
+    return number_prefix(token);
   }
 
   /// Reads one bone line and returns the bone's index, or -1 when the line is the cut-short
@@ -462,12 +462,12 @@ class AmcParser {
 
   void check_frame_number() {
     const auto& tokens = lines_.tokens();
-    if (tokens.size() != 1 || !is_integer(tokens[0]))
+    const std::optional<int> parsed = tokens.size() == 1 ? parse_int(tokens[0]) : std::nullopt;
+    if (!parsed)
       fail(frames_.empty() ? "expected a frame number, got '" + std::string(lines_.text()) + "'"
                            : "expected frame number " + std::to_string(expected_number_) +
                                  ", got '" + std::string(lines_.text()) + "'");
-    int number = 0;
-    std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), number);
+    const int number = *parsed;
     if (!have_first_) expected_number_ = number;
     have_first_ = true;
     if (number != expected_number_)
@@ -479,12 +479,6 @@ class AmcParser {
     while (lines_.next())
       if (!lines_.tokens().empty()) return true;
     return false;
-  }
-
-  static bool is_integer(std::string_view token) {
-    int value = 0;
-    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
-    return error == std::errc() && end == token.data() + token.size();
   }
 
   TextLines lines_;

@@ -1,10 +1,9 @@
 #include "mocapseg/bvh.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <numbers>
 #include <span>
 
 #include "shortest_number.hpp"
@@ -13,8 +12,6 @@
 namespace mocapseg {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct ParsedJoint {
   std::string name;
@@ -44,11 +41,6 @@ bool parse_channel(std::string_view token, Dof& dof) {
 }
 
 bool is_position(Dof dof) { return dof == Dof::tx || dof == Dof::ty || dof == Dof::tz; }
-
-/// True when `token` could be the start of a number cut short by truncation ("-", "1e-", "0.").
-bool number_prefix(std::string_view token) {
-  return token.find_first_not_of("0123456789+-.eE") == std::string_view::npos;
-}
 
 /// Reads the hierarchy token by token (braces and keywords may share or split lines), then the
 /// motion line by line (one frame per line), then builds the Skeleton described in bvh.hpp.
@@ -163,10 +155,8 @@ class BvhParser {
     if (joint.has_channels) fail("joint '" + joint.name + "' has a second CHANNELS");
     joint.has_channels = true;
     const std::string_view count_token = required("a channel count after CHANNELS");
-    int count = 0;
-    const auto [end, error] =
-        std::from_chars(count_token.data(), count_token.data() + count_token.size(), count);
-    if (error != std::errc() || end != count_token.data() + count_token.size() || count < 0)
+    const int count = parse_int(count_token).value_or(-1);  // not an int: refused as negative
+    if (count < 0)
       fail("expected a channel count after CHANNELS, got '" + std::string(count_token) + "'");
     joint.first_value = values_;
     for (int i = 0; i < count; ++i) {
@@ -196,8 +186,8 @@ class BvhParser {
     if (values_ == 0) fail("the hierarchy declares no CHANNELS, so frames would be empty");
     expect("Frames:", " after MOTION");
     const std::string_view count = required("a frame count after 'Frames:'");
-    const auto [end, error] = std::from_chars(count.data(), count.data() + count.size(), declared_);
-    if (error != std::errc() || end != count.data() + count.size() || declared_ < 1)
+    declared_ = parse_int(count).value_or(0);  // not an int: refused as no frames
+    if (declared_ < 1)
       fail("expected a positive frame count after 'Frames:', got '" + std::string(count) + "'");
     frames_line_ = lines_.number();
     expect("Frame", " after the frame count");
@@ -304,7 +294,7 @@ class BvhParser {
     skeleton.name = std::filesystem::path(source_).stem().string();
     skeleton.source = source_;
     skeleton.metres_per_unit = metres_per_unit_;
-    skeleton.radians_per_unit = kPi / 180.0;
+    skeleton.radians_per_unit = std::numbers::pi / 180.0;
     const std::span<const BvhBoneName> table = name_table();
 
     std::vector<int> rotation_bone(joints_.size());  // where each joint's children hang
@@ -346,12 +336,7 @@ class BvhParser {
         add_bone(skeleton, std::move(end), joint.line);
       }
     }
-    int channel = 0;
-    for (Bone& bone : skeleton.bones) {
-      bone.first_channel = channel;
-      channel += static_cast<int>(bone.dofs.size());
-    }
-    skeleton.channels = channel;
+    skeleton.number_channels();
 
     take.layout.hierarchy = std::string(hierarchy_);
     take.layout.frame_time = frame_time_;
@@ -367,7 +352,7 @@ class BvhParser {
     Motion& motion = take.motion;
     motion.source = source_;
     motion.warnings = warnings_;
-    motion.channels.resize(frames_, channel);
+    motion.channels.resize(frames_, skeleton.channels);
     for (int f = 0; f < frames_; ++f) {
       const double* file_row =
           rows_.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(values_);

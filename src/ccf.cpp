@@ -95,12 +95,11 @@ Eigen::VectorXd normalise_to_180(const Eigen::VectorXd& signal) {
 Ccf compute_ccf(const FeatureMatrix& features, const CcfParams& params) {
   Ccf ccf;
   if (features.rows() < 2) {  // no spread to model: flat, as the stream's before its first model
-    ccf.raw = ccf.normalised = Eigen::VectorXd::Zero(features.rows());
+    ccf.normalised = Eigen::VectorXd::Zero(features.rows());
     return ccf;
   }
-  ccf.model = fit_ppca(features, params.ppca);
-  ccf.raw = characteristic(features, ccf.model);
-  ccf.normalised = normalise_to_180(gaussian_smooth(ccf.raw, params.sigma));
+  const PpcaModel model = fit_ppca(features, params.ppca);
+  ccf.normalised = normalise_to_180(gaussian_smooth(characteristic(features, model), params.sigma));
   return ccf;
 }
 

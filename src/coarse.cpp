@@ -92,16 +92,15 @@ std::optional<Candidate> RunWalker::push(const Extremum& extremum) noexcept {
   return candidate_between(previous.frame, extremum.frame);
 }
 
-bool CutMerger::push(const Candidate& cut) {
+void CutMerger::push(const Candidate& cut) {
   if (!candidates_.empty() && cut.window.start <= candidates_.back().window.end &&
       cut.window.end >= candidates_.back().window.start) {
     const Interval& last = candidates_.back().window;
     const Interval overlap{std::max(last.start, cut.window.start), std::min(last.end, cut.window.end)};
     candidates_.back() = candidate_between(overlap.start, overlap.end);
-    return true;
+    return;
   }
   candidates_.push_back(cut);
-  return false;
 }
 
 void CutMerger::keep_only_last() {

@@ -7,9 +7,6 @@ namespace mocapseg {
 
 namespace {
 
-using Vector12 = SlidingMoments<kFeatureDims>::Vector;
-using Matrix12 = SlidingMoments<kFeatureDims>::Matrix;
-
 double window_divergence(const SlidingMoments<kFeatureDims>& before,
                          const SlidingMoments<kFeatureDims>& after, const DivergenceParams& params) {
   const Vector12 mean_before = before.mean(), mean_after = after.mean();

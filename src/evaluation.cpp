@@ -1,13 +1,11 @@
 #include "mocapseg/evaluation.hpp"
 
 #include <algorithm>
-#include <charconv>
-#include <cmath>
-#include <fstream>
 #include <limits>
-#include <optional>
 #include <stdexcept>
 #include <string_view>
+
+#include "text_lines.hpp"
 
 namespace mocapseg {
 namespace {
@@ -15,69 +13,45 @@ namespace {
 // Frames per format-A entry: one label per 0.1 s at 120 fps.
 constexpr int kFramesPerEntry = 12;
 
-/// A line of the file with its 1-based number, so errors can point at it.
+/// A non-blank line of the file: its tokens (views of the file's text) and its 1-based number,
+/// so errors can point at it.
 struct Line {
   int number = 0;
-  std::string text;  ///< without the line end ('\n' and a trailing '\r')
+  std::vector<std::string_view> tokens;
 };
 
 [[noreturn]] void fail(const std::string& path, int line, const std::string& expected) {
   throw std::runtime_error(path + ":" + std::to_string(line) + ": " + expected);
 }
 
-// CMU files mix CRLF and LF line ends, so a trailing '\r' is stripped from every line.
-std::vector<Line> read_lines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, 0, "expected a readable truth file");
-  std::vector<Line> lines;
-  std::string text;
-  int number = 0;
-  while (std::getline(in, text)) {
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    lines.push_back({++number, text});
+/// The file's text; a file that cannot be read fails at line 0, as no line was read.
+std::string read_truth_text(const std::string& path) {
+  try {
+    return read_text_file(path);
+  } catch (const std::runtime_error&) {
+    fail(path, 0, "expected a readable truth file");
   }
-  return lines;
 }
 
-std::vector<std::string_view> split_tokens(std::string_view text) {
-  std::vector<std::string_view> tokens;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    pos = text.find_first_not_of(" \t", pos);
-    if (pos == std::string_view::npos) break;
-    std::size_t stop = text.find_first_of(" \t", pos);
-    if (stop == std::string_view::npos) stop = text.size();
-    tokens.push_back(text.substr(pos, stop - pos));
-    pos = stop;
-  }
-  return tokens;
-}
-
-/// The whole token as an int, or nothing (trailing junk and overflow both count as "not an int").
-std::optional<int> parse_int(std::string_view token) {
-  int value = 0;
-  const char* last = token.data() + token.size();
-  auto [ptr, ec] = std::from_chars(token.data(), last, value);
-  if (ec != std::errc{} || ptr != last || token.empty()) return std::nullopt;
-  return value;
-}
-
-bool blank(const Line& line) { return split_tokens(line.text).empty(); }
-
-/// Index of the first non-blank line at or after `from`, or lines.size().
-std::size_t next_content(const std::vector<Line>& lines, std::size_t from) {
-  while (from < lines.size() && blank(lines[from])) ++from;
-  return from;
+/// The non-blank lines of `text` (CMU files mix CRLF and LF line ends); fails at the last line
+/// when there is none.
+std::vector<Line> content_lines(const std::string& path, std::string_view text) {
+  TextLines lines(text);
+  std::vector<Line> content;
+  while (lines.next())
+    if (!lines.tokens().empty()) content.push_back({lines.number(), lines.tokens()});
+  if (content.empty())
+    fail(path, std::max(lines.number(), 1),
+         "expected label ids or a `subject trial` header, got an empty file");
+  return content;
 }
 
 // Format B is recognised by shape, not by file name: a two-integer header (`86 01`) followed by a
 // line whose first token is a word. A format-A file of exactly two labels has no second line.
-bool is_format_b(const std::vector<Line>& lines, std::size_t first) {
-  const auto header = split_tokens(lines[first].text);
+bool is_format_b(const std::vector<Line>& lines) {
+  const auto& header = lines.front().tokens;
   if (header.size() != 2 || !parse_int(header[0]) || !parse_int(header[1])) return false;
-  const std::size_t second = next_content(lines, first + 1);
-  if (second == lines.size()) return false;
-  return !parse_int(split_tokens(lines[second].text).front());
+  return lines.size() > 1 && !parse_int(lines[1].tokens.front());
 }
 
 /// Builds a Truth covering [0, frames) from segment starts (increasing, all > 0), one label per
@@ -103,21 +77,18 @@ Truth make_truth(const std::vector<int>& boundaries, const std::vector<std::stri
   return truth;
 }
 
-Truth read_format_a(const std::string& path, const std::vector<Line>& lines, std::size_t first,
-                    int frames) {
-  const Line& line = lines[first];
+Truth read_format_a(const std::string& path, const std::vector<Line>& lines, int frames) {
+  const Line& line = lines.front();
   std::vector<int> ids;
-  for (std::string_view token : split_tokens(line.text)) {
+  for (std::string_view token : line.tokens) {
     const auto id = parse_int(token);
     if (!id) {
       fail(path, line.number, "expected integer label ids, got '" + std::string(token) + "'");
     }
     ids.push_back(*id);
   }
-  const std::size_t extra = next_content(lines, first + 1);
-  if (extra != lines.size()) {
-    fail(path, lines[extra].number, "expected a single line of label ids (format A)");
-  }
+  if (lines.size() > 1)
+    fail(path, lines[1].number, "expected a single line of label ids (format A)");
   if (ids.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / kFramesPerEntry)) {
     fail(path, line.number, "expected fewer label ids than fit in an int frame count");
   }
@@ -140,7 +111,7 @@ struct RowB {
 };
 
 RowB parse_row_b(const std::string& path, const Line& line) {
-  const auto tokens = split_tokens(line.text);
+  const auto& tokens = line.tokens;
   if (tokens.size() != 4) fail(path, line.number, "expected `<label> a b c`");
   int values[3] = {};
   for (std::size_t i = 0; i < 3; ++i) {
@@ -156,22 +127,18 @@ RowB parse_row_b(const std::string& path, const Line& line) {
   return row;
 }
 
-Truth read_format_b(const std::string& path, const std::vector<Line>& lines, std::size_t header,
-                    int frames) {
+Truth read_format_b(const std::string& path, const std::vector<Line>& lines, int frames) {
   std::vector<RowB> rows;
-  int last_line = 0;
-  for (std::size_t i = next_content(lines, header + 1); i < lines.size();
-       i = next_content(lines, i + 1)) {
+  for (std::size_t i = 1; i < lines.size(); ++i) {  // after the header
     RowB row = parse_row_b(path, lines[i]);
     if (!rows.empty() && row.b <= rows.back().b) {
       fail(path, lines[i].number, "expected b to increase from line to line");
     }
     rows.push_back(std::move(row));
-    last_line = lines[i].number;
   }
   const RowB& end = rows.back();  // is_format_b saw at least one row
   if (end.a != end.b || end.b != end.c) {
-    fail(path, last_line, "expected a = b = c = frame count on the last line");
+    fail(path, lines.back().number, "expected a = b = c = frame count on the last line");
   }
   // 1-based "segment ends at b" makes 0-based b the first frame of the next segment, and the
   // 1-based window [a, c] the 0-based [a - 1, c - 1].
@@ -330,14 +297,10 @@ void fill_coverage(Evaluation& result, const std::vector<Overlap>& best_detected
 
 Truth read_truth(const std::string& path, int frames) {
   if (frames < 0) throw std::invalid_argument("read_truth: negative frame count");
-  const std::vector<Line> lines = read_lines(path);
-  const std::size_t first = next_content(lines, 0);
-  if (first == lines.size()) {
-    fail(path, lines.empty() ? 1 : lines.back().number,
-         "expected label ids or a `subject trial` header, got an empty file");
-  }
-  if (is_format_b(lines, first)) return read_format_b(path, lines, first, frames);
-  return read_format_a(path, lines, first, frames);
+  const std::string text = read_truth_text(path);
+  const std::vector<Line> lines = content_lines(path, text);
+  return is_format_b(lines) ? read_format_b(path, lines, frames)
+                            : read_format_a(path, lines, frames);
 }
 
 // Greedy on sorted lists is optimal for the maximum number of pairs. Take the smallest unmatched
@@ -382,10 +345,7 @@ BoundaryScore score_boundaries(const std::vector<int>& detected, const std::vect
   return score;
 }
 
-int frame_at_120_fps(int frame, double fps) {
-  check_frame_rate(fps);
-  return static_cast<int>(std::lround(frame * kCmuFps / fps));
-}
+int frame_at_120_fps(int frame, double fps) { return rescale_frame(frame, fps, kCmuFps); }
 
 Truth truth_at_rate(const Truth& truth, int frames, double fps) {
   const auto at_rate = [fps](int frame) { return frames_at_rate(frame, fps); };

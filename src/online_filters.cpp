@@ -16,8 +16,7 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
 OnlineGaussianSmoother::OnlineGaussianSmoother(double sigma)
-    : sigma_(sigma),
-      kernel_(gaussian_kernel(sigma)),
+    : kernel_(gaussian_kernel(sigma)),
       radius_(static_cast<std::size_t>((kernel_.size() - 1) / 2)),
       samples_(2 * radius_ + 1) {}
 

@@ -79,7 +79,8 @@ int split_maximising_score(const Interval& pending, const PendingLikelihoods& l)
   return pending.start + static_cast<int>(best_split);
 }
 
-/// Rows of the confidence region that train its GMM: the `context` frames nearest `toward`.
+/// Rows of the confidence region that train its GMM: the `context` frames nearest the pending
+/// region (at its end when the pending region comes after it).
 Interval training_rows(const Interval& region, bool pending_is_after, int context) {
   if (context <= 0 || region.length() <= context) return region;
   return pending_is_after ? Interval{region.end - context + 1, region.end}

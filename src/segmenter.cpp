@@ -190,6 +190,21 @@ Eigen::MatrixXd short_segment_signal(Method method, const TakeFeatures& features
              : poses_of(features);
 }
 
+std::vector<int> check_whole_segments(std::vector<int> boundaries, const TakeFeatures& features,
+                                      const Eigen::MatrixXd& short_segment,
+                                      const Eigen::VectorXd& novelty,
+                                      const SegmenterParams& params) {
+  // Refinement can leave segments shorter than min_segment (pairing, or two boundaries placed
+  // close): they merge like the per-CCF ones.
+  if (short_segment.rows() > 0)
+    boundaries = enforce_min_segment(boundaries, short_segment, params.coarse.min_segment);
+  if (params.verify.min_novelty > 0)
+    boundaries = keep_where_score_reaches(novelty, boundaries, params.verify.min_novelty,
+                                          params.recurrence.pending);
+  return merge_similar_segments(features, std::move(boundaries), params.verify,
+                                params.refine.gmm);
+}
+
 Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& params) {
   if (params.method == Method::pca || params.method == Method::ppca)
     return segment_barbic(features, params);
@@ -201,23 +216,17 @@ Segmentation segment_take(const TakeFeatures& features, const SegmenterParams& p
       features, result.regions, refine_boundaries(features, result.regions, params.refine),
       params.refine.context, params.verify, params.refine.gmm);
   std::sort(result.boundaries.begin(), result.boundaries.end());
-  // Refinement can leave segments shorter than min_segment (pairing, or two boundaries placed
-  // close): they merge like the per-CCF ones.
-  result.boundaries = enforce_min_segment(
-      result.boundaries,
+  // The boundary test's recurrence score: the detector's own, or computed for the test alone.
+  const Eigen::VectorXd novelty =
+      params.verify.min_novelty > 0
+          ? (params.method == Method::recurrence ? result.score
+                                                 : recurrence_score(features, params.recurrence))
+          : Eigen::VectorXd();
+  result.boundaries = check_whole_segments(
+      std::move(result.boundaries), features,
       short_segment_signal(params.method, features,
                            (result.angle_ccf.normalised + result.distance_ccf.normalised) / 2),
-      params.coarse.min_segment);
-  if (params.verify.min_novelty > 0) {
-    const Eigen::VectorXd novelty = params.method == Method::recurrence
-                                        ? result.score
-                                        : recurrence_score(features, params.recurrence);
-    result.boundaries = keep_where_score_reaches(novelty, result.boundaries,
-                                                 params.verify.min_novelty,
-                                                 params.recurrence.pending);
-  }
-  result.boundaries = merge_similar_segments(features, std::move(result.boundaries), params.verify,
-                                             params.refine.gmm);
+      novelty, params);
   result.segments = segments_from_boundaries(result.boundaries, result.frames);
   result.boundaries = boundaries_from_segments(result.segments);
   return result;

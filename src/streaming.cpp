@@ -123,6 +123,10 @@ StreamParams streamable(StreamParams params) {
   if (params.segmenter.refine.context <= 0)
     throw std::invalid_argument("streaming: refinement needs a bounded context (--gmm-context "
                                 "above 0), got " + std::to_string(params.segmenter.refine.context));
+  if (method == Method::paper && params.segmenter.ccf.resolve_every < 1)
+    throw std::invalid_argument("streaming: the paper's detector re-solves its PPCA every "
+                                "resolve_every frames (--resolve-every), which must be at least "
+                                "1, got " + std::to_string(params.segmenter.ccf.resolve_every));
   for (int* frames : {&params.stable_frames, &params.min_side})
     if (*frames == 0) *frames = params.segmenter.coarse.min_segment;
   return params;
@@ -530,13 +534,12 @@ void StreamingSegmenter::reverify_all() {
   for (const Change& c : changes_)
     if (c.refined && c.frame > oldest) held.push_back(c.frame - oldest);
   if (held.empty()) return;
-  // The offline order: minimum segment, recurrence test, GMM merge. The minimum needs the whole
-  // take (a segment's length before the frames held is unknown).
+  // The minimum segment needs the whole take (a segment's length before the frames held is
+  // unknown).
   const TakeFeatures rows = history_rows({oldest, frames_ - 1});
-  if (oldest == 0) held = keep_long_segments(held, rows);
-  if (params_.segmenter.verify.min_novelty > 0) held = keep_new_poses(held, oldest);
-  const std::vector<int> kept =
-      merge_similar_segments(rows, held, params_.segmenter.verify, params_.segmenter.refine.gmm);
+  const std::vector<int> kept = check_whole_segments(
+      std::move(held), rows, oldest == 0 ? short_segment_signal_of(rows) : Eigen::MatrixXd(),
+      novelty_since(oldest), params_.segmenter);
   for (std::size_t k = 0; k < changes_.size(); ++k) {
     Change& c = changes_[k];
     if (!c.refined || c.frame <= oldest) continue;
@@ -547,32 +550,25 @@ void StreamingSegmenter::reverify_all() {
   }
 }
 
-std::vector<int> StreamingSegmenter::keep_long_segments(const std::vector<int>& held,
-                                                        const TakeFeatures& take) const {
+Eigen::MatrixXd StreamingSegmenter::short_segment_signal_of(const TakeFeatures& take) const {
   // The paper's detector: after finish() both channels hold a normalised value for every frame
   // held. The scale-free detectors do not run them and need no level.
   Eigen::VectorXd level;
   if (!uses_score_peaks(params_))
     level = 0.5 * (angle_channel_.normalised_curve(frames_) +
                    distance_channel_.normalised_curve(frames_));
-  return enforce_min_segment(held, short_segment_signal(params_.segmenter.method, take, level),
-                             params_.segmenter.coarse.min_segment);
+  return short_segment_signal(params_.segmenter.method, take, level);
 }
 
-std::vector<int> StreamingSegmenter::keep_new_poses(const std::vector<int>& held,
-                                                    int oldest) const {
-  // The offline test on the frames still held (the whole take's curve is known at the end).
-  const int first = std::max(oldest, static_cast<int>(novelty_.first_absolute()));
-  Eigen::VectorXd curve(frames_ - first);
-  for (int t = first; t < frames_; ++t)
-    curve[t - first] = novelty_.at_absolute(static_cast<std::size_t>(t));
-  std::vector<int> local;
-  for (int b : held) local.push_back(b + oldest - first);
-  std::vector<int> kept;
-  for (int b : keep_where_score_reaches(curve, local, params_.segmenter.verify.min_novelty,
-                                        params_.segmenter.recurrence.pending))
-    kept.push_back(b - oldest + first);
-  return kept;
+Eigen::VectorXd StreamingSegmenter::novelty_since(int oldest) const {
+  // Without the test the curve is not needed, and may not have been kept (needs_recurrence_score).
+  if (params_.segmenter.verify.min_novelty <= 0) return {};
+  // After finish() it holds a value for each frame, in a ring as long as the features' history:
+  // the frames held.
+  Eigen::VectorXd curve(frames_ - oldest);
+  for (int t = oldest; t < frames_; ++t)
+    curve[t - oldest] = novelty_.at_absolute(static_cast<std::size_t>(t));
+  return curve;
 }
 
 TakeFeatures StreamingSegmenter::history_rows(const Interval& rows) const {

@@ -392,7 +392,7 @@ void write_svg(std::ostream& out, const Segmentation& result, const PlotOptions&
   out << "<g class=\"seconds-axis\" fill=\"" << kTextColour << "\">\n";
   const int second_decimals = step_decimals(second_step);
   for (double s = 0; s <= seconds + 1e-9; s += second_step) {
-    const double x = axis.x(s * kCmuFps);
+    const double x = axis.x(s * options.fps);
     out << "<line x1=\"" << num(x) << "\" y1=\"" << num(angle.top - 4) << "\" x2=\"" << num(x)
         << "\" y2=\"" << num(angle.top) << "\" stroke=\"" << kTextColour << "\"/>\n";
     write_text(out, x, angle.top - 7, fixed(s, second_decimals), "middle", 10);

@@ -1,10 +1,12 @@
 // Line-by-line tokenizer for the text formats (ASF, AMC, BVH, truth files): tolerates CRLF and
-// LF, counts lines for error messages, and can look one line ahead.
+// LF, counts lines for error messages, and can look one line ahead; and the token parsers the
+// readers share.
 #pragma once
 
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -27,6 +29,21 @@ inline bool parse_finite(std::string_view token, double& value) {
   const char* end = token.data() + token.size();
   const auto [stop, error] = std::from_chars(token.data(), end, value);
   return error == std::errc() && stop == end && std::isfinite(value);
+}
+
+/// Parses a whole token as an int, or nothing (trailing junk and overflow both count as "not an
+/// int").
+inline std::optional<int> parse_int(std::string_view token) {
+  int value = 0;
+  const char* end = token.data() + token.size();
+  const auto [stop, error] = std::from_chars(token.data(), end, value);
+  if (error != std::errc() || stop != end) return std::nullopt;
+  return value;
+}
+
+/// True when `token` could be the start of a number cut short by truncation ("-", "1e-", "0.").
+inline bool number_prefix(std::string_view token) {
+  return token.find_first_not_of("0123456789+-.eE") == std::string_view::npos;
 }
 
 class TextLines {

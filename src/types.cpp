@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -12,10 +14,24 @@ void check_frame_rate(double fps) {
     throw std::invalid_argument("frame rate must be positive, got " + std::to_string(fps));
 }
 
+int rescale_frame(int frame, double from_fps, double to_fps) {
+  check_frame_rate(from_fps);
+  check_frame_rate(to_fps);
+  // In double: a rate many times the other (a BVH Frame Time of 1e-9 s) overflows an int.
+  const double rescaled = std::round(frame * to_fps / from_fps);
+  if (std::abs(rescaled) > std::numeric_limits<int>::max()) {
+    std::ostringstream message;
+    message << "frame " << frame << " at " << from_fps << " fps is frame " << rescaled << " at "
+            << to_fps << " fps, more than a frame number holds: is the frame rate right?";
+    throw std::invalid_argument(message.str());
+  }
+  return static_cast<int>(rescaled);
+}
+
 int frames_at_rate(int frames_at_120, double fps) {
   check_frame_rate(fps);
   if (frames_at_120 <= 0) return frames_at_120;
-  return std::max(1, static_cast<int>(std::lround(frames_at_120 * fps / kCmuFps)));
+  return std::max(1, rescale_frame(frames_at_120, kCmuFps, fps));
 }
 
 std::vector<Interval> segments_from_boundaries(const std::vector<int>& boundaries, int frames) {

@@ -1,7 +1,6 @@
 #include "mocapseg/verify.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <stdexcept>
 #include <string>
 

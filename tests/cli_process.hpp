@@ -77,20 +77,23 @@ class Cli {
     return {};
   }
 
-  /// Waits for the exit; false if it did not come in time (then it is killed).
+  /// Waits for the exit; false if it did not come in time (then it is killed) or was a failure.
   bool wait(std::chrono::seconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
         exited_ = true;
-        return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        return exit_code_ == 0;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     return false;
   }
 
+  /// After wait() saw the exit: its status (-1 for a signal); -1 before.
+  [[nodiscard]] int exit_code() const { return exit_code_; }
   [[nodiscard]] std::string out() const { return read_file(out_); }
   [[nodiscard]] std::string err() const { return read_file(err_); }
 
@@ -103,6 +106,7 @@ class Cli {
   std::filesystem::path out_, err_;
   pid_t pid_ = -1;
   bool exited_ = false;
+  int exit_code_ = -1;
 };
 
 }  // namespace mocapseg::testing

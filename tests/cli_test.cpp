@@ -128,6 +128,22 @@ TEST(Cli, SegmentAndStreamReadABvhTake) {
   EXPECT_NE(run.output.find("give a take"), std::string::npos) << run.output;
 }
 
+// The flag says what a file is, whatever its name: segment and replay read a take alike.
+TEST(Cli, ATakeIsReadByItsFlagNotItsExtension) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto renamed = std::filesystem::temp_directory_path() / "mocapseg_cli_bvh.txt";
+  std::filesystem::copy_file(testing::data_path("bvh/131_01.bvh"), renamed,
+                             std::filesystem::copy_options::overwrite_existing);
+  CliRun run = run_cli("segment --bvh " + renamed.string() + " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto offline = nlohmann::json::parse(run.output);
+  run = run_cli("replay --speed max --bvh " + renamed.string() + " 2>/dev/null | tail -n 1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto replayed = nlohmann::json::parse(run.output);
+  EXPECT_EQ(replayed["frames"], offline["frames"]);
+  EXPECT_EQ(replayed["segments"], offline["segments"]);
+}
+
 TEST(Cli, ABvhTakeIsSegmentedAtItsOwnFrameRate) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string original = testing::data_path("bvh/131_01.bvh");
@@ -217,6 +233,11 @@ TEST(Cli, ATakeAtHalfTheRateIsCutAtTheSameTimes) {
                   at_120["delay"][type]["median_s"].get<double>(), 0.05) << take << " " << type;
     }
     same_boundaries(scores("segment " + args)["at_60"], scores("segment " + full_args)["at_60"]);
+    // replay's end line says the rate too, so eval scores it as it scores the stream.
+    run = run_cli("replay --speed max " + args + " 2>/dev/null | tail -n 1");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_EQ(nlohmann::json::parse(run.output)["fps"], 60.0) << take;
+    EXPECT_EQ(scores("replay --speed max " + args), at_60) << take;
   }
 }
 
@@ -420,6 +441,28 @@ TEST(Cli, ThePapersWholeTakeStepsSegmentOfflineAndTheStreamRefusesThem) {
     EXPECT_NE(streamed.output.find("'paper' is its stream"), std::string::npos)
         << command << ": " << streamed.output;
   }
+}
+
+// A bad value is refused whole, naming its flag; an address that cannot be used names the flag
+// and the address.
+TEST(Cli, ReplayRefusesBadSpeedsAndAddressesNamingTheFlag) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string replay =
+      "replay --quiet --to 9 " + take_args(testing::data_path("cmu/13_30.amc"));
+  const auto expect_refused = [&](const std::string& flags, const std::vector<std::string>& named) {
+    const CliRun run = run_cli(replay + " " + flags);
+    EXPECT_NE(run.exit_code, 0) << flags << ": " << run.output;
+    for (const std::string& text : named)
+      EXPECT_NE(run.output.find(text), std::string::npos) << flags << ": " << run.output;
+  };
+  expect_refused("--speed fast", {"--speed", "'fast'"});
+  expect_refused("--speed 2x", {"--speed", "'2x'"});
+  expect_refused("--speed max --serve 127.0.0.1:47150junk", {"--serve", "'127.0.0.1:47150junk'"});
+  expect_refused("--speed max --serve 127.0.0.1:65536", {"--serve", "'127.0.0.1:65536'"});
+  expect_refused("--speed max --osc nosuchhost.invalid:9000", {"--osc", "nosuchhost.invalid:9000"});
+  // Not an address of this machine: it cannot be bound.
+  expect_refused("--speed max --serve 10.255.255.1:80", {"--serve", "10.255.255.1:80"});
+  expect_refused("--speed max --view 10.255.255.1:80", {"--view", "10.255.255.1:80"});
 }
 
 TEST(Cli, UnknownOptionValueIsRejected) {

@@ -458,6 +458,8 @@ TEST(SegmentsAt120Fps, KeepEachBoundarysTimeInTheTruthsFrames) {
   EXPECT_EQ(segments_at_120_fps(at_60, 250, 120), at_60);
   EXPECT_EQ(frame_at_120_fps(41, 100), 49);  // 0.41 s: 49.2 frames at 120 fps
   EXPECT_THROW((void)segments_at_120_fps(at_60, 250, 0), std::invalid_argument);
+  // A tiny rate puts the take's frames beyond an int at 120 fps.
+  EXPECT_THROW((void)segments_at_120_fps(at_60, 250, 1e-8), std::invalid_argument);
 }
 
 TEST(TruthAtRate, PutsEachSegmentAtItsTimeInTheTakesFrames) {

@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "mocapseg/streaming.hpp"
 
@@ -21,6 +22,28 @@ TEST(FramesAtRate, RoundsToTheNearestFrameAndKeepsAPositiveCountPositive) {
   for (const double bad : {0.0, -60.0, std::numeric_limits<double>::quiet_NaN(),
                            std::numeric_limits<double>::infinity()})
     EXPECT_THROW((void)frames_at_rate(300, bad), std::invalid_argument) << bad;
+}
+
+TEST(FramesAtRate, RefusesACountBeyondAnIntAtAnAbsurdRate) {
+  EXPECT_EQ(frames_at_rate(1, 1e9), 8333333);  // a BVH Frame Time of 1e-9 s
+  try {
+    (void)frames_at_rate(600, 1e9);  // 5e9 frames
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("frame 600 at 120 fps"), std::string::npos)
+        << error.what();
+  }
+  EXPECT_THROW((void)frames_at_rate(std::numeric_limits<int>::max(), 240), std::invalid_argument);
+  EXPECT_THROW((void)at_frame_rate(StreamParams{}, 1e9), std::invalid_argument);
+}
+
+TEST(RescaleFrame, KeepsTheTimeBothWays) {
+  EXPECT_EQ(rescale_frame(150, 60, 120), 300);
+  EXPECT_EQ(rescale_frame(-150, 60, 120), -300);
+  EXPECT_EQ(rescale_frame(41, 100, 120), 49);  // 49.2
+  EXPECT_THROW((void)rescale_frame(2, 1e-9, 120), std::invalid_argument);     // 2.4e11
+  EXPECT_THROW((void)rescale_frame(-2, 1e-9, 120), std::invalid_argument);
+  EXPECT_THROW((void)rescale_frame(2, 120, 0), std::invalid_argument);
 }
 
 TEST(AtFrameRate, At120TheParametersAreUnchanged) {

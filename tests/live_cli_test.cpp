@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "data_paths.hpp"
 #include "mocapseg/acclaim.hpp"
@@ -152,6 +153,38 @@ TEST(LiveCli, FilesThatCannotBeWrittenAreNamedWhileEventsAndOtherFilesAreKept) {
   const std::string stderr_text(std::istreambuf_iterator<char>(messages), {});
   EXPECT_NE(stderr_text.find(blocker.string()), std::string::npos) << stderr_text;
   EXPECT_TRUE(std::filesystem::exists(clips / "13_30.segment-0.amc")) << "the clips are written";
+}
+
+// A process appending to an existing log continues its numbering: `since <seq>` then never
+// mistakes an old line for a new one.
+TEST(LiveCli, ASecondReplayIntoTheSameEventLogContinuesItsSeq) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto log = std::filesystem::temp_directory_path() / "mocapseg_appended.log";
+  std::filesystem::remove(log);
+  const auto seqs = [&log] {
+    std::vector<std::uint64_t> all;
+    std::ifstream in(log);
+    for (std::string line; std::getline(in, line);)
+      all.push_back(nlohmann::json::parse(line).at("seq").get<std::uint64_t>());
+    return all;
+  };
+  const std::string replay = "replay --quiet --speed max --to 1199 --events " + log.string();
+  (void)run_capture(replay + take_args());
+  const std::size_t first_run = seqs().size();
+  ASSERT_GE(first_run, 2u);
+  (void)run_capture(replay + take_args());
+  const auto both = seqs();
+  ASSERT_EQ(both.size(), 2 * first_run);
+  for (std::size_t i = 0; i < both.size(); ++i) EXPECT_EQ(both[i], i + 1) << "line " << i;
+}
+
+TEST(LiveCli, LatencyCountsTheTakesSecondsAtItsRate) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  for (const char* fps : {"120", "60"}) {
+    const auto report = nlohmann::json::parse(
+        run_capture(std::string("latency --speed max --to 599 --fps ") + fps + take_args()));
+    EXPECT_DOUBLE_EQ(report["take_seconds"].get<double>(), 600 / std::stod(fps)) << fps;
+  }
 }
 
 TEST(LiveCli, KilledMidTakeLeavesALogWhoseEveryLineParses) {

@@ -12,6 +12,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/multicast.hpp>
 #include <boost/asio/ip/udp.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -296,6 +297,144 @@ TEST(LiveNetwork, TakeTriggersSplitALiveStreamIntoNamedTakes) {
     const Motion clip = read_amc((folder / (take + ".segment-0.amc")).string(), skeleton);
     EXPECT_EQ(clip.frames(), 300) << take;
   }
+}
+
+/// `mocapseg live --mvn` (MvnLive) with take triggers on a free loopback port, and a way to send
+/// it trigger packets. `trigger_port` is empty when it never said where it listens.
+struct TriggeredMvnLive : MvnLive {
+  TriggeredMvnLive(std::vector<std::string> more, const std::string& name)
+      : MvnLive(with_trigger(std::move(more)), name),
+        trigger_port(live.wait_for_stderr(std::regex("triggers on 127.0.0.1:(\\d+)"), 30s)) {}
+  static std::vector<std::string> with_trigger(std::vector<std::string> more) {
+    more.insert(more.end(), {"--trigger", "127.0.0.1:0"});
+    return more;
+  }
+  void trigger(const std::string& element, const std::string& take) {
+    const udp::endpoint at(asio::ip::make_address("127.0.0.1"),
+                           static_cast<std::uint16_t>(std::stoi(trigger_port)));
+    socket.send_to(asio::buffer(trigger_packet(element, take, ++packet_id)), at);
+  }
+  /// Sends `frames` of the take's poses at 120 fps.
+  void stream(const std::vector<std::vector<drivers::SegmentPose>>& poses, std::size_t frames) {
+    Pacer pacer;
+    for (std::size_t f = 0; f < frames; ++f, ++sample) {
+      send(mvn_sample(poses[f], sample));
+      pacer.next();
+    }
+  }
+
+  std::string trigger_port;
+  int packet_id = 0;
+  std::uint32_t sample = 0;
+};
+
+/// Whether `text` appears `count` times on the command's stderr within `timeout`.
+bool stderr_says(const Cli& cli, const std::string& text, std::size_t count,
+                 std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  do {
+    const std::string err = cli.err();
+    std::size_t seen = 0;
+    for (auto at = err.find(text); at != std::string::npos; at = err.find(text, at + 1)) ++seen;
+    if (seen >= count) return true;
+    std::this_thread::sleep_for(20ms);
+  } while (std::chrono::steady_clock::now() < deadline);
+  return false;
+}
+
+// A take's files are named after it: a name sent over the network must not write outside --out
+// and --clips. The take goes on under a file name made of it, and the operator is told.
+TEST(LiveNetwork, ATriggeredTakesNameCannotReachOutsideTheOutputFolders) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto poses = take_poses(read_asf(asf_path()));
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_trigger_names";
+  const auto out = folder / "out";
+  std::filesystem::remove_all(folder);
+  const std::string absolute = (folder / "absolute").string();
+  TriggeredMvnLive mvn({"--out", out.string(), "--clips", out.string(), "--idle", "1",
+                        "--duration", "30"},
+                       "net_trigger_names");
+  ASSERT_FALSE(mvn.port.empty() || mvn.trigger_port.empty()) << mvn.live.err();
+  std::size_t takes = 0;
+  for (const std::string& take : {std::string("../escaped"), absolute}) {
+    mvn.trigger("CaptureStart", take);
+    ASSERT_TRUE(stderr_says(mvn.live, " started\n", ++takes, 10s)) << mvn.live.err();
+    mvn.stream(poses, 60);
+    std::this_thread::sleep_for(300ms);  // the receiver has handed the last frame over
+    mvn.trigger("CaptureStop", take);
+    ASSERT_TRUE(stderr_says(mvn.live, " dropped, ", takes, 10s)) << mvn.live.err();
+  }
+  ASSERT_TRUE(mvn.live.wait(30s)) << mvn.live.err();
+  std::string absolute_name = absolute;
+  std::replace(absolute_name.begin(), absolute_name.end(), '/', '_');
+  std::vector<std::string> ends;
+  std::istringstream lines(mvn.live.out());
+  for (std::string line; std::getline(lines, line);)
+    if (const auto event = nlohmann::json::parse(line); event["type"] == "end")
+      ends.push_back(event["take"]);
+  EXPECT_EQ(ends, (std::vector<std::string>{".._escaped", absolute_name}));
+  for (const std::string& name : ends) {
+    EXPECT_TRUE(std::filesystem::exists(out / (name + ".segments.json"))) << name;
+    EXPECT_TRUE(std::filesystem::exists(out / (name + ".segment-0.amc"))) << name;
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(folder))
+    EXPECT_EQ(entry.path(), out) << "written outside --out";
+  const std::regex named("take trigger from 127\\.0\\.0\\.1:\\d+: '\\.\\./escaped' ");
+  EXPECT_TRUE(std::regex_search(mvn.live.err(), named)) << mvn.live.err();
+}
+
+// Stream parameters no take could start with are refused before listening, as without --trigger,
+// not at the first CaptureStart of the shoot.
+TEST(LiveNetwork, ATriggeredLiveRefusesStreamParametersBeforeListening) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  MvnLive mvn({"--trigger", "127.0.0.1:0", "--method", "pca", "--duration", "20"},
+              "net_trigger_pca");
+  EXPECT_FALSE(mvn.live.wait(15s));
+  EXPECT_EQ(mvn.live.exit_code(), 1) << mvn.live.err();
+  EXPECT_NE(mvn.live.err().find("'pca' has no streaming form"), std::string::npos)
+      << mvn.live.err();
+  EXPECT_EQ(mvn.live.err().find("take triggers on"), std::string::npos) << mvn.live.err();
+}
+
+/// The actor's ASF with a chain of 23 more bones off the head, 3 channels each: 131 channels,
+/// more than a live frame holds (128), so no take can start with it.
+std::string too_wide_asf() {
+  std::string asf = read_file(asf_path());
+  std::string bones, chain;
+  for (int k = 0; k < 23; ++k) {
+    const std::string name = "extra" + std::to_string(k);
+    bones += "  begin\n    id " + std::to_string(31 + k) + "\n    name " + name +
+             "\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n    dof rx ry rz\n"
+             "  end\n";
+    chain += "    " + (k == 0 ? std::string("head") : "extra" + std::to_string(k - 1)) + " " +
+             name + "\n";
+  }
+  asf.insert(asf.find(":hierarchy"), bones);
+  asf.insert(asf.rfind("end"), chain + "  ");
+  const auto path = std::filesystem::temp_directory_path() / "mocapseg_too_wide.asf";
+  std::ofstream(path) << asf;
+  return path.string();
+}
+
+TEST(LiveNetwork, ATriggeredTakeThatCannotStartIsNamedAndFailsTheCommand) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string wide = too_wide_asf();
+  ASSERT_EQ(read_asf(wide).channels, 131);
+  Cli live({"live", "--mvn", "127.0.0.1:0", "--mapping", "skeleton", "--asf", wide, "--trigger",
+            "127.0.0.1:0", "--duration", "3"},
+           "net_trigger_wide");
+  const std::string trigger = live.wait_for_stderr(std::regex("triggers on 127.0.0.1:(\\d+)"), 30s);
+  ASSERT_FALSE(trigger.empty()) << live.err();
+  asio::io_context io;
+  udp::socket socket(io, udp::v4());
+  socket.send_to(asio::buffer(trigger_packet("CaptureStart", "wide_01", 1)),
+                 udp::endpoint(asio::ip::make_address("127.0.0.1"),
+                               static_cast<std::uint16_t>(std::stoi(trigger))));
+  EXPECT_FALSE(live.wait(20s));
+  EXPECT_EQ(live.exit_code(), 1) << live.err();
+  EXPECT_TRUE(std::regex_search(live.err(), std::regex("take wide_01 .*did not start: .*131 "
+                                                       "channels")))
+      << live.err();
 }
 
 /// A NatNet server on loopback: answers NAT_CONNECT and NAT_REQUEST_MODELDEF like Motive, with

@@ -186,22 +186,40 @@ TEST(ReplayDriver, RejectsBadOptions) {
   EXPECT_THROW((void)ReplayDriver(skeleton, motion), std::invalid_argument);
 }
 
-TEST(ReplayDriver, OpenTakeChoosesTheReaderByExtension) {
-  EXPECT_THROW((void)open_take("take.c3d", ""), std::invalid_argument);
-  EXPECT_THROW((void)open_take("13.asf", ""), std::invalid_argument);
-  EXPECT_THROW((void)open_take("131_01.bvh", "131_01.amc"), std::invalid_argument);
+TakeFiles take_files(std::string asf, std::string amc, std::string bvh = "") {
+  TakeFiles files;
+  files.asf = std::move(asf);
+  files.amc = std::move(amc);
+  files.bvh = std::move(bvh);
+  return files;
+}
+
+TEST(ReplayDriver, ReadTakeChoosesTheReaderByWhichFilesAreGiven) {
+  EXPECT_THROW((void)read_take(take_files("13.asf", "")), std::invalid_argument);
+  EXPECT_THROW((void)read_take(take_files("", "13_30.amc")), std::invalid_argument);
+  EXPECT_THROW((void)read_take(take_files("", "131_01.amc", "131_01.bvh")), std::invalid_argument);
 
   if (std::filesystem::exists(data_path("bvh/131_01.bvh"))) {
-    const ReplayDriver bvh = open_take(data_path("bvh/131_01.bvh"), "", {.speed = 0});
+    // A BVH is read as one whatever its name: its flag said what it is.
+    const auto renamed = std::filesystem::temp_directory_path() / "mocapseg_replay_bvh.txt";
+    std::filesystem::copy_file(data_path("bvh/131_01.bvh"), renamed,
+                               std::filesystem::copy_options::overwrite_existing);
+    TakeFiles files = take_files("", "", renamed.string());
+    const ReplayDriver bvh(read_take(files), {.speed = 0});
     EXPECT_NEAR(bvh.options().fps, 1 / 0.0083333, 1e-9);
     EXPECT_EQ(bvh.motion().frames(), 994);
     EXPECT_EQ(bvh.options().to, 993);
-    const ReplayDriver slower = open_take(data_path("bvh/131_01.bvh"), "", {.fps = 60});
-    EXPECT_EQ(slower.options().fps, 60.0);  // an explicit rate wins over the file's
+    files.frames = 100;
+    files.fps = 60;
+    const RecordedTake slower = read_take(files);
+    EXPECT_EQ(slower.fps, 60.0);  // an explicit rate wins over the file's
+    EXPECT_EQ(slower.bvh_layout.frame_time, 1 / 60.0);
+    EXPECT_EQ(slower.motion.frames(), 100);
+    EXPECT_EQ(ReplayDriver(slower, {.fps = 120}).options().fps, 60.0);  // played at its rate
   }
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  ReplayDriver amc = open_take(data_path("cmu/13.asf"), data_path("cmu/13_30.amc"),
-                               {.speed = 0, .from = 100, .to = 109});
+  ReplayDriver amc(read_take(take_files(data_path("cmu/13.asf"), data_path("cmu/13_30.amc"))),
+                   {.speed = 0, .from = 100, .to = 109});
   EXPECT_EQ(amc.options().fps, 120.0);
   EXPECT_EQ(amc.skeleton().channels, amc.motion().channels.cols());
   int frames = 0;

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "loopback_socket.hpp"
+#include "mocapseg/report.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 #include "mocapseg/sinks/event_log.hpp"
 #include "mocapseg/sinks/fanout.hpp"
@@ -164,10 +165,22 @@ TEST(EventSinks, EventLineRoundTripsThroughJson) {
 
   BoundaryEvent end;
   end.type = EventType::end;
-  end.emitted_at = 2464;
-  const auto je = nlohmann::json::parse(event_line(end, "13_30", 1.0, 1));
-  EXPECT_EQ(je.at("type"), "end");
-  EXPECT_EQ(je.at("frames"), 2465);
+  EXPECT_THROW((void)event_line(end, "13_30", 1.0, 1), std::invalid_argument);  // end_line's
+}
+
+// One end line for every command that segments a take: eval reads its rate and segments.
+TEST(EventSinks, EndLineCarriesTheTakesSegmentationAndRate) {
+  const std::string line =
+      end_line({"13_30", 1233, 60, {{0, 600}, {601, 1232}}, 3, nlohmann::json{{"history", 1800}}});
+  EXPECT_EQ(line.rfind("{\"type\":\"end\",", 0), 0u) << line;  // type first, as every line
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j.at("take"), "13_30");
+  EXPECT_EQ(j.at("frames"), 1233);
+  EXPECT_EQ(j.at("fps"), 60.0);
+  EXPECT_EQ(j.at("dropped"), 3);
+  EXPECT_EQ(segments_from_json(j), (std::vector<Interval>{{0, 600}, {601, 1232}}));
+  EXPECT_EQ(j.at("params").at("history"), 1800);
+  EXPECT_FALSE(j.contains("seq"));  // the fan-out stamps it
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -506,10 +519,7 @@ TEST(EventSinks, OscMessageBytesFollowOsc10) {
   BoundaryEvent e = make_event(7);
   e.emitted_at = 1239;
   EXPECT_EQ(osc_message_for_line(event_line(e, "t", 1.0, 3)), boundary);
-  BoundaryEvent end;
-  end.type = EventType::end;
-  end.emitted_at = 2464;
-  EXPECT_EQ(osc_message_for_line(event_line(end, "t", 1.0, 4)),
+  EXPECT_EQ(osc_message_for_line(end_line({"t", 2465, 120, {{0, 2464}}, 0, {}})),
             (Bytes{'/', 'm', 'o', 'c', 'a', 'p', 's', 'e', 'g',  '/',  'e',  'n',
                    'd', 0,   0,   0,   ',', 'i', 0,   0,   0x00, 0x00, 0x09, 0xa1}));
   EXPECT_TRUE(osc_message_for_line("not json").empty());
@@ -531,10 +541,7 @@ TEST(EventSinks, OscSinkSendsTheDatagramOverLoopback) {
   fanout.add_sink(osc);
   BoundaryEvent e = make_event(7);
   fanout.publish(e, "t", 1.0);
-  BoundaryEvent end;
-  end.type = EventType::end;
-  end.emitted_at = 2464;
-  fanout.publish(end, "t", 1.0);
+  fanout.publish(OutgoingEvent{0, end_line({"t", 2465, 120, {{0, 2464}}, 0, {}})});
 
   const auto receive = [&] {
     pollfd p{fd, POLLIN, 0};
@@ -596,6 +603,38 @@ TEST(Clips, ASegmentOutsideTheTakeOrAnUnwritableFolderIsAClearError) {
   std::ofstream(folder.string()) << "not a folder";
   EXPECT_THROW((void)write_clips(folder.string(), "t", amc_clips(skeleton), take, {{0, 9}}),
                std::filesystem::filesystem_error);
+  std::filesystem::remove_all(folder);
+}
+
+// A take's name from the network (a trigger's) becomes one file name in its folder.
+TEST(Sidecars, ATakesFileNameStaysInItsFolder) {
+  EXPECT_EQ(take_file_name("walk_01"), "walk_01");
+  EXPECT_EQ(take_file_name("a/b"), "a_b");
+  EXPECT_EQ(take_file_name("../escaped"), ".._escaped");
+  EXPECT_EQ(take_file_name("/etc/passwd"), "_etc_passwd");
+  EXPECT_EQ(take_file_name("C:\\takes\\\"x\""), "C:_takes__x_");
+  EXPECT_EQ(take_file_name(std::string("a\0b\n", 4)), "a_b_");
+  EXPECT_EQ(take_file_name(".."), "__");
+  EXPECT_EQ(take_file_name("."), "_");
+  EXPECT_EQ(take_file_name(""), "take");
+  EXPECT_EQ(take_file_name("..x"), "..x");  // not a parent folder: a name of its own
+}
+
+// A full disk shows when a file is flushed at its close: the sidecar that failed is named.
+TEST(Sidecars, ASidecarThatCannotBeWrittenIsNamed) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_sidecars_full";
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  const auto csv = folder / "t.segments.csv";
+  std::filesystem::create_symlink("/dev/full", csv);
+  try {
+    write_sidecars(folder.string(), "t", 120, {{0, 9}}, nlohmann::json::object());
+    ADD_FAILURE() << "no error for a sidecar on a full disk";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(csv.string()), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::exists(folder / "t.segments.json"));
   std::filesystem::remove_all(folder);
 }
 

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mocapseg/evaluation.hpp"
 
@@ -61,6 +63,24 @@ std::string render(const Segmentation& s, const PlotOptions& options) {
   return out.str();
 }
 
+/// The number in the attribute `name="..."` of the first element at or after `from`.
+double attribute(const std::string& svg, const std::string& name, std::size_t from) {
+  const std::string key = " " + name + "=\"";
+  return std::stod(svg.substr(svg.find(key, from) + key.size()));
+}
+
+/// The seconds axis's ticks, in order: each one's label (seconds) and the x of its tick mark.
+std::vector<std::pair<double, double>> seconds_ticks(const std::string& svg) {
+  const std::size_t start = svg.find("class=\"seconds-axis\"");
+  const std::size_t end = svg.find("</g>", start);
+  std::vector<std::pair<double, double>> ticks;
+  for (std::size_t at = svg.find("<line", start); at < end; at = svg.find("<line", at + 1)) {
+    const std::size_t label = svg.find('>', svg.find("<text", at)) + 1;
+    ticks.emplace_back(std::stod(svg.substr(label)), attribute(svg, "x1", at));
+  }
+  return ticks;
+}
+
 void expect_well_formed(const std::string& svg) {
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   const std::string end = trimmed(svg);
@@ -95,6 +115,21 @@ TEST(SvgPlot, WellFormedWithOneElementPerRegionAndBoundary) {
 TEST(SvgPlot, DeterministicOutput) {
   const Segmentation s = synthetic();
   EXPECT_EQ(render(s, titled("x")), render(s, titled("x")));
+}
+
+TEST(SvgPlot, SecondsTicksSitAtTheirFramesAtTheTakesRate) {
+  PlotOptions options = titled("t");
+  options.fps = 60;
+  const int frames = 600;  // 10 s at 60 fps
+  const std::string svg = render(synthetic(frames), options);
+  // The data panels' clip rectangle spans the frame axis.
+  const std::size_t clip = svg.find("<clipPath");
+  const double left = attribute(svg, "x", clip), width = attribute(svg, "width", clip);
+  const auto ticks = seconds_ticks(svg);
+  ASSERT_GE(ticks.size(), 2u);
+  for (const auto& [seconds, x] : ticks)
+    EXPECT_NEAR(x, left + width * seconds * options.fps / frames, 0.05) << seconds << " s";
+  EXPECT_DOUBLE_EQ(ticks.back().first, 10.0);  // the last tick at the take's end
 }
 
 TEST(SvgPlot, TruthStripOnlyWithTruth) {

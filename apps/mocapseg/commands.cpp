@@ -10,6 +10,7 @@
 #include "mocapseg/percentile.hpp"
 #include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
+#include "mocapseg/sinks/event_line.hpp"
 #include "mocapseg/streaming.hpp"
 #include "mocapseg/svg_plot.hpp"
 #include "options.hpp"
@@ -269,13 +270,8 @@ struct StreamCommand {
         std::cout << event_json(e).dump() << '\n';
         continue;
       }
-      std::cout << nlohmann::json{{"type", "end"},
-                                  {"take", loaded.name},
-                                  {"frames", segmenter_stream.frames()},
-                                  {"fps", loaded.fps},
-                                  {"segments", segments_json(segmenter_stream.segments())},
-                                  {"params", to_json(stream)}}
-                       .dump()
+      std::cout << sinks::end_line({loaded.name, segmenter_stream.frames(), loaded.fps,
+                                    segmenter_stream.segments(), 0, to_json(stream)})
                 << '\n';
     }
     if (!clips.empty()) write_take_clips(clips, loaded, segmenter_stream.segments());

@@ -1,6 +1,6 @@
 // `mocapseg replay`, `mocapseg live` and `mocapseg latency`: a recorded take or a live capture
 // system as a frame source through the runtime (driver thread -> SPSC ring -> segmenter thread ->
-// event fan-out -> sinks). replay and live share their outputs (OutputOptions, add_sinks) and
+// event fan-out -> sinks). replay and live share their outputs (OutputOptions, EventSinks) and
 // their take handling (Takes).
 #include "live_commands.hpp"
 
@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <string_view>
 #include <thread>
 
 #include "mocapseg/drivers/natnet_protocol.hpp"
@@ -51,17 +53,28 @@ struct Endpoint {
   std::uint16_t port = 0;
 };
 
-/// "HOST:PORT" or "PORT" (host 127.0.0.1: never listen beyond this machine unless asked).
+/// "HOST:PORT" or "PORT" (host 127.0.0.1: never listen beyond this machine unless asked); the
+/// port is the whole rest of the text, 0 .. 65535.
 Endpoint parse_endpoint(const std::string& text, const std::string& flag) {
   const auto colon = text.rfind(':');
   const std::string host = colon == std::string::npos ? "127.0.0.1" : text.substr(0, colon);
-  const std::string port = colon == std::string::npos ? text : text.substr(colon + 1);
+  const std::string_view port =
+      colon == std::string::npos ? text : std::string_view(text).substr(colon + 1);
+  std::uint16_t value = 0;
+  const auto [end, error] = std::from_chars(port.data(), port.data() + port.size(), value);
+  if (error != std::errc() || end != port.data() + port.size())
+    throw CLI::ValidationError(flag, "expected HOST:PORT, PORT 0 .. 65535, got '" + text + "'");
+  return {host.empty() ? "127.0.0.1" : host, value};
+}
+
+/// Runs `open`, which binds or resolves the address `flag` gave: its error names the flag (the
+/// sinks' and drivers' errors name the address).
+template <class Open>
+auto open_for(const std::string& flag, Open open) {
   try {
-    const int value = std::stoi(port);
-    if (value < 0 || value > 65535) throw std::out_of_range(port);
-    return {host.empty() ? "127.0.0.1" : host, static_cast<std::uint16_t>(value)};
-  } catch (const std::exception&) {
-    throw CLI::ValidationError(flag, "expected HOST:PORT, got '" + text + "'");
+    return open();
+  } catch (const std::exception& e) {
+    throw std::runtime_error(flag + ": " + e.what());
   }
 }
 
@@ -87,20 +100,31 @@ struct SourceOptions {
     c.add_option("--to", to, "last frame, inclusive (-1 = the last)");
   }
 
+  /// --speed as ReplayOptions::speed ('max': 0, unpaced); the whole text must be the number.
+  [[nodiscard]] double speed_factor() const {
+    if (speed == "max") return 0;
+    double factor = 0;
+    const char* end = speed.data() + speed.size();
+    const auto [last, error] = std::from_chars(speed.data(), end, factor);
+    if (error != std::errc() || last != end)
+      throw CLI::ValidationError(
+          "--speed", "expected times real time, 0.25 .. 16, or 'max', got '" + speed + "'");
+    return factor;
+  }
+
   [[nodiscard]] replay::ReplayOptions replay_options() const {
     replay::ReplayOptions options;
-    options.speed = speed == "max" ? 0.0 : std::stod(speed);
+    options.speed = speed_factor();
     options.loop = loop;
     options.from = from;
     options.to = to;
-    options.fps = take.fps;
     return options;
   }
 
-  /// The take's driver (open_take tells a BVH from an ASF/AMC by extension).
+  /// The take's driver, at the take's rate (replay::read_take: the reader its flag names).
   [[nodiscard]] replay::ReplayDriver open() const {
     take.require();
-    return replay::open_take(take.bvh.empty() ? take.asf : take.bvh, take.amc, replay_options());
+    return replay::ReplayDriver(replay::read_take(take), replay_options());
   }
 
   [[nodiscard]] std::string name() const { return take.name(); }
@@ -177,35 +201,52 @@ struct OutputOptions {
   }
 };
 
-/// Wires the chosen sinks into `fanout`. Returns the live view (--view; else null), which the
-/// sessions feed frames too.
-std::shared_ptr<sinks::ViewServer> add_sinks(sinks::EventFanout& fanout,
-                                             const OutputOptions& options) {
-  if (!options.quiet) fanout.add_sink(std::make_shared<sinks::JsonLinesSink>(std::cout));
-  std::shared_ptr<sinks::EventLogSink> log;
-  if (!options.events.empty()) {
-    log = std::make_shared<sinks::EventLogSink>(options.events);
-    fanout.add_sink(log);
+/// The event fan-out and the sinks OutputOptions choose, shared by replay and live. The --events
+/// log is opened before the fan-out is made: a process appending to a log continues its seq
+/// numbering (FanoutOptions::first_seq), so that `since <seq>` never takes an old line for a new.
+class EventSinks {
+ public:
+  explicit EventSinks(const OutputOptions& options)
+      : log_(options.events.empty() ? nullptr
+                                    : std::make_shared<sinks::EventLogSink>(options.events)),
+        fanout_({.first_seq = log_ ? log_->last_seq() + 1 : 1}) {
+    if (!options.quiet) fanout_.add_sink(std::make_shared<sinks::JsonLinesSink>(std::cout));
+    if (log_) fanout_.add_sink(log_);
+    if (!options.serve.empty()) add_server(parse_endpoint(options.serve, "--serve"));
+    if (!options.osc.empty()) {
+      const Endpoint at = parse_endpoint(options.osc, "--osc");
+      fanout_.add_sink(
+          open_for("--osc", [&] { return std::make_shared<sinks::OscSink>(at.host, at.port); }));
+    }
+    if (!options.view.empty()) add_view(parse_endpoint(options.view, "--view"), options.fps);
   }
-  if (!options.serve.empty()) {
-    const Endpoint at = parse_endpoint(options.serve, "--serve");
-    auto server = std::make_shared<sinks::TcpEventServer>(at.host, at.port, log);
+
+  [[nodiscard]] sinks::EventFanout& fanout() { return fanout_; }
+  /// The live view (--view; else null), which the sessions feed frames too.
+  [[nodiscard]] const std::shared_ptr<sinks::ViewServer>& view() const { return view_; }
+
+ private:
+  void add_server(const Endpoint& at) {
+    auto server = open_for(
+        "--serve", [&] { return std::make_shared<sinks::TcpEventServer>(at.host, at.port, log_); });
     std::cerr << "mocapseg: serving events on " << at.host << ':' << server->port() << '\n';
-    fanout.add_sink(server);
+    fanout_.add_sink(server);
   }
-  if (!options.osc.empty()) {
-    const Endpoint at = parse_endpoint(options.osc, "--osc");
-    fanout.add_sink(std::make_shared<sinks::OscSink>(at.host, at.port));
+
+  void add_view(const Endpoint& at, double fps) {
+    sinks::ViewServerOptions view_options;
+    view_options.fps = fps;
+    view_ = open_for("--view", [&] {
+      return std::make_shared<sinks::ViewServer>(at.host, at.port, view_options);
+    });
+    std::cerr << "mocapseg: live view on http://" << at.host << ':' << view_->port() << "/\n";
+    fanout_.add_sink(view_);
   }
-  if (options.view.empty()) return nullptr;
-  const Endpoint at = parse_endpoint(options.view, "--view");
-  sinks::ViewServerOptions view_options;
-  view_options.fps = options.fps;
-  auto view = std::make_shared<sinks::ViewServer>(at.host, at.port, view_options);
-  std::cerr << "mocapseg: live view on http://" << at.host << ':' << view->port() << "/\n";
-  fanout.add_sink(view);
-  return view;
-}
+
+  std::shared_ptr<sinks::EventLogSink> log_;  // first: the fan-out's first seq comes from it
+  sinks::EventFanout fanout_;
+  std::shared_ptr<sinks::ViewServer> view_;
+};
 
 /// After the input ends the live view stays up, so the operator can read the result: until
 /// Ctrl-C, or for --view-linger seconds. A Ctrl-C that stopped the input ends it too.
@@ -235,7 +276,11 @@ class Takes {
         fanout_(fanout),
         outputs_(outputs),
         skeleton_(skeleton),
-        clip_format_(std::move(clip_format)) {}
+        clip_format_(std::move(clip_format)) {
+    // A take trigger may begin the first take long after the command started: stream
+    // parameters no take could begin with fail now, as they do without one.
+    (void)StreamingSegmenter(skeleton_, at_frame_rate(options_.stream, outputs_.fps));
+  }
   ~Takes() {
     try {
       end();
@@ -363,12 +408,12 @@ struct ReplayCommand {
     report_warnings(driver.motion());
     stream.segmenter = segmenter.params();
     outputs.fps = driver.options().fps;  // the driver's: --fps, a BVH's own, or 120
-    sinks::EventFanout fanout;
-    const auto view = add_sinks(fanout, outputs);
+    EventSinks events(outputs);
     {
       Takes takes(driver.skeleton(),
-                  {stream, outputs.ring, source.overflow_policy(outputs.overflow), "", view},
-                  fanout, outputs, clip_format(driver.skeleton(), driver.bvh_layout()));
+                  {stream, outputs.ring, source.overflow_policy(outputs.overflow), "",
+                   events.view()},
+                  events.fanout(), outputs, clip_format(driver.skeleton(), driver.bvh_layout()));
       takes.begin(source.name());
       driver.start([&](const Frame& frame) { takes.on_frame(frame); });
       wait_for(driver, "replay " + source.name());
@@ -376,8 +421,8 @@ struct ReplayCommand {
       takes.end();
       takes.throw_if_outputs_failed();
     }
-    fanout.stop();
-    linger(view.get(), outputs.view_linger);
+    events.fanout().stop();
+    linger(events.view().get(), outputs.view_linger);
   }
 };
 
@@ -542,9 +587,11 @@ struct LiveCommand {
       const Endpoint at = parse_endpoint(mvn, "--mvn");
       options.host = at.host;
       options.port = at.port;
-      auto receiver = drivers::make_mvn_receiver(
-          skeleton, mapping == "mvn" ? drivers::MvnMapping::mvn : drivers::MvnMapping::skeleton,
-          options);
+      auto receiver = open_for("--mvn", [&] {
+        return drivers::make_mvn_receiver(
+            skeleton, mapping == "mvn" ? drivers::MvnMapping::mvn : drivers::MvnMapping::skeleton,
+            options);
+      });
       std::cerr << "mocapseg: listening for MVN on " << at.host << ':' << receiver->local_port()
                 << '\n';
       return receiver;
@@ -556,7 +603,7 @@ struct LiveCommand {
       options.host = at.host;
       options.port = at.port;
       std::cerr << "mocapseg: connecting to NatNet server " << at.host << ':' << at.port << '\n';
-      return drivers::make_natnet_receiver(skeleton, options);
+      return open_for("--natnet", [&] { return drivers::make_natnet_receiver(skeleton, options); });
     }
     throw CLI::ValidationError("live", "give --usb VID:PID, --mvn HOST:PORT or --natnet HOST[:PORT]");
   }
@@ -570,24 +617,21 @@ struct LiveCommand {
     const Skeleton skeleton = read_asf(asf);
     auto source = open(skeleton);
     stream.segmenter = segmenter.params();
-    sinks::EventFanout fanout;
-    const auto view = add_sinks(fanout, outputs);
+    EventSinks events(outputs);
     {
       Takes takes(source->skeleton(),
-                  {stream, outputs.ring, overflow_policy(outputs.overflow, false), "", view},
-                  fanout, outputs, sinks::amc_clips(source->skeleton()));
+                  {stream, outputs.ring, overflow_policy(outputs.overflow, false), "",
+                   events.view()},
+                  events.fanout(), outputs, sinks::amc_clips(source->skeleton()));
       std::unique_ptr<drivers::TriggerListener> listener;
       if (trigger.empty()) {
         takes.begin(take);
       } else {
         const Endpoint at = parse_endpoint(trigger, "--trigger");
-        listener = std::make_unique<drivers::TriggerListener>(
-            at.host, at.port, [&takes](const drivers::TakeTrigger& t) {
-              if (t.kind == drivers::TakeTrigger::Kind::start)
-                takes.begin(t.name.empty() ? "take" : t.name);
-              else
-                takes.end();
-            });
+        listener = open_for("--trigger", [&] {
+          return std::make_unique<drivers::TriggerListener>(
+              at.host, at.port, [&takes](const drivers::TakeTrigger& t) { follow(takes, t); });
+        });
         std::cerr << "mocapseg: take triggers on " << at.host << ':' << listener->port() << '\n';
       }
       EndRules end_rules(frames, idle);
@@ -601,9 +645,40 @@ struct LiveCommand {
       takes.end();
       report(*source);
       takes.throw_if_outputs_failed();
+      if (listener && !listener->last_error().empty())
+        throw std::runtime_error(listener->last_error());
     }
-    fanout.stop();
-    linger(view.get(), outputs.view_linger);
+    events.fanout().stop();
+    linger(events.view().get(), outputs.view_linger);
+  }
+
+  /// Begins or ends a take as a trigger says. A take that cannot begin is named on stderr at
+  /// once, and thrown on: the listener keeps it (last_error), which fails the command at its end.
+  static void follow(Takes& takes, const drivers::TakeTrigger& trigger) {
+    if (trigger.kind == drivers::TakeTrigger::Kind::stop) {
+      takes.end();
+      return;
+    }
+    const std::string name = triggered_take_name(trigger);
+    try {
+      takes.begin(name);
+    } catch (const std::exception& e) {
+      const std::string failure = "take " + name + " did not start: " + e.what();
+      std::cerr << "mocapseg: " << failure << '\n';
+      throw std::runtime_error(failure);
+    }
+  }
+
+  /// A triggered take goes by its name made a file name (sinks::take_file_name): its files are
+  /// named after it inside --out and --clips, and a name from the network must not write outside
+  /// them. Renamed rather than refused: a studio would rather find take "a/b" filed as "a_b" than
+  /// lose it mid-shoot. The operator is told, with the sender.
+  static std::string triggered_take_name(const drivers::TakeTrigger& trigger) {
+    const std::string name = sinks::take_file_name(trigger.name);
+    if (!trigger.name.empty() && name != trigger.name)
+      std::cerr << "mocapseg: take trigger from " << trigger.sender << ": '" << trigger.name
+                << "' is not a file name; the take is '" << name << "'\n";
+    return name;
   }
 
   /// What the source did, and the last problem seen (never fatal for a live source).
@@ -696,7 +771,8 @@ struct LatencyCommand {
             // to last frame processed (what --speed max measures: the runtime's throughput).
             {"replay_seconds", first.last_handover - first.first_handover},
             {"processed_seconds", first.last_processed - first.first_handover},
-            {"take_seconds", static_cast<double>(first.frames_processed) / kCmuFps},
+            {"take_seconds",
+             static_cast<double>(first.frames_processed) / drivers.front()->options().fps},
             {"frame_latency", distribution_us(frame_latency)},
             {"pacing_error", distribution_us(pacing)},
             {"event_latency", distribution_us(event_latency)},

@@ -1,4 +1,5 @@
-// The subcommands that run the live runtime: replay and latency.
+// The subcommands of the live runtime: replay, live and latency; and devices, which lists the USB
+// capture devices `live --usb` can open.
 #pragma once
 
 #include <CLI/CLI.hpp>

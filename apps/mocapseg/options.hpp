@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "mocapseg/replay/replay_driver.hpp"
 #include "mocapseg/segmenter.hpp"
 #include "mocapseg/streaming.hpp"
 
@@ -12,13 +13,8 @@ namespace mocapseg::cli {
 /// Take name from a motion file's path: "../x/13_30.amc" -> "13_30".
 [[nodiscard]] std::string take_name(const std::string& motion_path);
 
-/// One take: an ASF skeleton with its AMC motion, or a BVH file (skeleton and motion in one).
-struct TakeOptions {
-  std::string asf;
-  std::string amc;
-  std::string bvh;
-  int frames = 0;  ///< 0 = all
-  double fps = 0;  ///< the take's capture rate; 0 = its file's (a BVH's Frame Time; AMC: 120)
+/// One take, its files as the flags give them (replay::read_take reads them).
+struct TakeOptions : replay::TakeFiles {
   [[nodiscard]] bool given() const { return !bvh.empty() || (!asf.empty() && !amc.empty()); }
   /// Throws CLI::ValidationError unless given().
   void require() const {

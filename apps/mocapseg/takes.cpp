@@ -8,8 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mocapseg/bvh.hpp"
-
 namespace mocapseg::cli {
 
 void report_warnings(const Motion& motion) {
@@ -19,24 +17,7 @@ void report_warnings(const Motion& motion) {
 
 LoadedTake load_take(const TakeOptions& options) {
   options.require();
-  LoadedTake take;
-  take.name = options.name();
-  if (!options.bvh.empty()) {
-    BvhTake bvh = read_bvh(options.bvh);
-    if (options.frames > 0 && options.frames < bvh.motion.frames())
-      bvh.motion.channels.conservativeResize(options.frames, Eigen::NoChange);
-    take.fps = bvh.fps();
-    take.skeleton = std::move(bvh.skeleton);
-    take.motion = std::move(bvh.motion);
-    take.bvh_layout = std::move(bvh.layout);
-  } else {
-    take.skeleton = read_asf(options.asf);
-    take.motion = read_amc(options.amc, take.skeleton, options.frames);
-  }
-  if (options.fps > 0) {
-    take.fps = options.fps;
-    take.bvh_layout.frame_time = 1.0 / options.fps;  // a given rate corrects the file's in clips
-  }
+  LoadedTake take{replay::read_take(options), options.name(), {}};
   report_warnings(take.motion);
   take.features = compute_features(take.skeleton, take.motion);
   return take;

@@ -7,18 +7,16 @@
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/bvh.hpp"
 #include "mocapseg/features.hpp"
+#include "mocapseg/replay/replay_driver.hpp"
 #include "mocapseg/sinks/sidecar.hpp"
 #include "options.hpp"
 
 namespace mocapseg::cli {
 
-struct LoadedTake {
+/// A take read for an offline command: its files' contents, its name and its features.
+struct LoadedTake : replay::RecordedTake {
   std::string name;
-  Skeleton skeleton;
-  Motion motion;
   TakeFeatures features;
-  double fps = kCmuFps;  ///< capture rate: --fps, else a BVH's Frame Time, else CMU's 120
-  BvhLayout bvh_layout;  ///< a BVH take's hierarchy, for its clips (empty for ASF/AMC)
 };
 
 /// How a take's clips are written (--clips): BVH with its own hierarchy when it came from one
@@ -33,8 +31,9 @@ void write_take_clips(const std::string& folder, const LoadedTake& take,
 /// The motion's warnings (a truncated last frame) to stderr, one `mocapseg: warning:` line each.
 void report_warnings(const Motion& motion);
 
-/// Reads the skeleton and motion (ASF/AMC or BVH), reports the motion's warnings on stderr,
-/// computes the features. Throws CLI::ValidationError when `options` name no take.
+/// Reads the skeleton and motion (replay::read_take: ASF/AMC or BVH, by flag), reports the
+/// motion's warnings on stderr, computes the features. Throws CLI::ValidationError when `options`
+/// name no take.
 [[nodiscard]] LoadedTake load_take(const TakeOptions& options);
 
 struct SuiteEntry {

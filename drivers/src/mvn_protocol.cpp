@@ -126,7 +126,6 @@ bool SampleAssembler::has(int index) const noexcept {
 
 SampleAssembler::Outcome SampleAssembler::add(const Datagram& datagram) noexcept {
   const Header& h = datagram.header;
-  header_ = h;
   if (delivered_any_ && after(h.sample, delivered_) < -kReorderWindow)
     delivered_any_ = false;  // a restarted count (a new MVN session), not a straggler
   if (delivered_any_ && after(h.sample, delivered_) <= 0) {

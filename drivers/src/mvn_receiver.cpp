@@ -24,7 +24,7 @@ SegmentMap mvn_map(const Skeleton& skeleton, MvnMapping mapping) {
 class MvnReceiver final : public detail::ReceiverImpl {
  public:
   MvnReceiver(Skeleton skeleton, MvnMapping mapping, const ReceiverOptions& options)
-      : ReceiverImpl(std::move(skeleton), options, "mocapseg-mvn",
+      : ReceiverImpl(std::move(skeleton), "mocapseg-mvn",
                      "MVN " + options.host + ":" + std::to_string(options.port)),
         socket_(io_) {
     set_map(mvn_map(this->skeleton(), mapping));

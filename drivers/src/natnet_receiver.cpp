@@ -41,7 +41,7 @@ udp::endpoint server_endpoint(const ReceiverOptions& options) {
 class NatNetReceiver final : public detail::ReceiverImpl {
  public:
   NatNetReceiver(Skeleton skeleton, const ReceiverOptions& options)
-      : ReceiverImpl(std::move(skeleton), options, "mocapseg-natnet",
+      : ReceiverImpl(std::move(skeleton), "mocapseg-natnet",
                      "NatNet server " + options.host + ":" + std::to_string(options.port)),
         server_(server_endpoint(options)),
         command_(io_, udp::endpoint(server_.protocol(), 0)),

@@ -16,11 +16,9 @@ namespace {
 constexpr double kUnitTolerance = 0.01;  // float32 unit quaternions are within 1e-6
 }  // namespace
 
-ReceiverImpl::ReceiverImpl(Skeleton skeleton, const ReceiverOptions& options,
-                           std::string thread_name, std::string peer)
+ReceiverImpl::ReceiverImpl(Skeleton skeleton, std::string thread_name, std::string peer)
     : peer_(std::move(peer)),
       skeleton_(std::move(skeleton)),
-      options_(options),
       thread_name_(std::move(thread_name)),
       mapper_(skeleton_),
       poses_(skeleton_.bones.size()),

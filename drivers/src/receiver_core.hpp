@@ -37,8 +37,7 @@ inline void enlarge_receive_buffer(udp::socket& socket) noexcept {
 
 class ReceiverImpl {
  public:
-  ReceiverImpl(Skeleton skeleton, const ReceiverOptions& options, std::string thread_name,
-               std::string peer);
+  ReceiverImpl(Skeleton skeleton, std::string thread_name, std::string peer);
   virtual ~ReceiverImpl();  ///< derived classes stop() first: their sockets die before this
 
   void start(FrameSource::Callback callback);
@@ -74,7 +73,6 @@ class ReceiverImpl {
   void run() noexcept;
 
   Skeleton skeleton_;
-  ReceiverOptions options_;
   std::string thread_name_;
   PoseMapper mapper_;
   SegmentMap map_;

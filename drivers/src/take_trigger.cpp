@@ -65,7 +65,7 @@ struct TriggerListenerImpl {
   TriggerListenerImpl(const std::string& host, std::uint16_t port,
                       TriggerListener::Callback callback)
       : on_trigger(std::move(callback)),
-        peer("take triggers on " + host + ":" + std::to_string(port)),
+        peer(name(host, port)),
         guard(asio::make_work_guard(io)),
         socket(io) {
     try {
@@ -76,6 +76,7 @@ struct TriggerListenerImpl {
     } catch (const std::exception& e) {
       throw std::runtime_error(peer + ": cannot listen: " + e.what());
     }
+    peer = name(host, bound_port());  // port 0: the one bound
     receive();
     thread = std::thread([this] { io.run(); });
     pthread_setname_np(thread.native_handle(), "mocapseg-trigger");
@@ -91,22 +92,28 @@ struct TriggerListenerImpl {
   }
 
   void on_packet(std::string_view packet) {
-    const auto trigger = parse_take_trigger(packet);
+    auto trigger = parse_take_trigger(packet);
     if (!trigger || (trigger->packet && trigger->packet == last_packet)) {
       ++ignored;
       return;
     }
     last_packet = trigger->packet;
+    trigger->sender = sender.address().to_string() + ":" + std::to_string(sender.port());
     try {
       on_trigger(*trigger);
     } catch (const std::exception& e) {
       std::lock_guard lock(mutex);
-      last_error = peer + ": trigger from " + sender.address().to_string() + ": " + e.what();
+      last_error = peer + ": trigger from " + trigger->sender + ": " + e.what();
     }
   }
 
+  [[nodiscard]] std::uint16_t bound_port() const { return socket.local_endpoint().port(); }
+  static std::string name(const std::string& host, std::uint16_t port) {
+    return "take triggers on " + host + ":" + std::to_string(port);
+  }
+
   TriggerListener::Callback on_trigger;
-  const std::string peer;
+  std::string peer;  ///< "take triggers on HOST:PORT", the port bound, for messages
   asio::io_context io;
   asio::executor_work_guard<asio::io_context::executor_type> guard;
   udp::socket socket;
@@ -131,7 +138,7 @@ void TriggerListener::stop() noexcept {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-std::uint16_t TriggerListener::port() const { return impl_->socket.local_endpoint().port(); }
+std::uint16_t TriggerListener::port() const { return impl_->bound_port(); }
 std::int64_t TriggerListener::ignored() const { return impl_->ignored.load(); }
 std::string TriggerListener::last_error() const {
   std::lock_guard lock(impl_->mutex);

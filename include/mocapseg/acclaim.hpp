@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <numbers>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -45,11 +46,13 @@ struct Skeleton {
   std::string name;
   std::string source;               ///< file it was read from, for messages
   double metres_per_unit = 0.0254 / 0.45;
-  double radians_per_unit = 3.14159265358979323846 / 180.0;
+  double radians_per_unit = std::numbers::pi / 180.0;
   Eigen::Vector3d root_position = Eigen::Vector3d::Zero();  ///< metres
   std::vector<Bone> bones;          ///< bones[0] is the root; parents come before children
   int channels = 0;                 ///< values per AMC frame over all bones
 
+  /// Numbers the channels in bone order: each bone's first_channel, and `channels`.
+  void number_channels();
   /// Index of a bone by name, or -1.
   [[nodiscard]] int find(std::string_view bone_name) const;
   /// Index of a bone by name; throws std::out_of_range naming the bone when absent.

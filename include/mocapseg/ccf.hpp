@@ -8,9 +8,6 @@
 
 namespace mocapseg {
 
-using Vector12 = Eigen::Matrix<double, kFeatureDims, 1>;
-using Matrix12 = Eigen::Matrix<double, kFeatureDims, kFeatureDims>;
-
 struct PpcaParams {
   int q = 3;  ///< principal directions kept (paper section 5: q = 3)
   /// Eq. (8) prints C = A^T A without 1/m. Decision (METHOD.md open point): divide by m, so the
@@ -74,8 +71,6 @@ struct CcfParams {
 /// The whole-take chain for one feature set (Method::paper_whole_take): PPCA fit, eq. (11), (13),
 /// (14), each over the whole take. Fewer than two frames give a flat CCF (no model).
 struct Ccf {
-  PpcaModel model;
-  Eigen::VectorXd raw;         ///< Z
   Eigen::VectorXd normalised;  ///< Z*, in [0, 180]
 };
 [[nodiscard]] Ccf compute_ccf(const FeatureMatrix& features, const CcfParams& params);

@@ -75,9 +75,9 @@ class RunWalker {
 /// into it (the window becomes the overlap); otherwise it starts a new candidate.
 class CutMerger {
  public:
-  /// True if `cut` merged into the last candidate, false if it was appended.
-  bool push(const Candidate& cut);
-  [[nodiscard]] const std::vector<Candidate>& candidates() const { return candidates_; }
+  /// Merges `cut` into the last candidate when their windows overlap, else appends it.
+  void push(const Candidate& cut);
+  /// Mutable, so that offline can move the list out.
   [[nodiscard]] std::vector<Candidate>& candidates() { return candidates_; }
   /// Streaming keeps only the newest candidate (the only one a cut can still merge into), so
   /// the list stays within its first allocation.

@@ -39,14 +39,13 @@ class DivergenceDetector {
   /// Throws std::invalid_argument for a window below 2 frames.
   explicit DivergenceDetector(const DivergenceParams& params);
 
-  /// Consumes frame `frames_pushed()`; from frame 2W - 1 on, returns the score of the frame W - 1
-  /// back.
+  /// Consumes the take's next frame; from its frame 2W - 1 on (counting from 0), returns the
+  /// score of the frame W - 1 back.
   [[nodiscard]] std::optional<FrameScore> push(const FeatureRow& angles,
                                                const FeatureRow& distances);
   /// End of the take: nothing (a frame's score needs its whole window after it, which the end
   /// cuts short). For the same interface as RecurrenceDetector.
   [[nodiscard]] std::vector<FrameScore> finish() const { return {}; }
-  [[nodiscard]] int frames_pushed() const { return frames_; }
 
  private:
   /// One feature set's window before (the W frames ahead of the window after) and window after.

@@ -76,7 +76,7 @@ struct Evaluation {
 [[nodiscard]] Evaluation evaluate(const std::vector<Interval>& detected, const Truth& truth);
 
 /// Frame `frame` of a take captured at `fps`, in the 120-fps frames both truth formats count: the
-/// same time, rounded to the nearest frame. Throws as check_frame_rate.
+/// same time, rounded to the nearest frame. Throws as rescale_frame.
 [[nodiscard]] int frame_at_120_fps(int frame, double fps);
 
 /// `truth` (120-fps frames) on a take of `frames` frames captured at `fps`: each segment and

@@ -17,6 +17,9 @@ inline constexpr int kFeatureDims = 12;
 /// Rows are frames, columns the 12 features of one set.
 using FeatureMatrix = Eigen::Matrix<double, Eigen::Dynamic, kFeatureDims, Eigen::RowMajor>;
 using FeatureRow = Eigen::Matrix<double, 1, kFeatureDims>;
+/// One set's features as a column, and a matrix over them (a covariance, eigenvectors).
+using Vector12 = Eigen::Matrix<double, kFeatureDims, 1>;
+using Matrix12 = Eigen::Matrix<double, kFeatureDims, kFeatureDims>;
 
 struct BonePair {
   std::string_view first;

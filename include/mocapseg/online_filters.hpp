@@ -43,7 +43,6 @@ class OnlineGaussianSmoother {
 
   /// Frames between a sample's arrival and its smoothed value: ceil(3 sigma).
   [[nodiscard]] int delay() const noexcept { return static_cast<int>(radius_); }
-  [[nodiscard]] double sigma() const noexcept { return sigma_; }
   /// Samples pushed since construction or the last finish()/reset().
   [[nodiscard]] std::size_t frames_pushed() const noexcept { return frames_; }
 
@@ -52,7 +51,6 @@ class OnlineGaussianSmoother {
   // later frame up to frame + delay() (or the last) in the ring.
   [[nodiscard]] double smoothed(std::size_t frame) const noexcept;
 
-  double sigma_;
   Eigen::VectorXd kernel_;
   std::size_t radius_;
   RingBuffer<double> samples_;  // the last 2 * radius_ + 1 samples

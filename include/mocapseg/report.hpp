@@ -10,7 +10,8 @@
 namespace mocapseg {
 
 /// {"take", "frames", "fps", "segments": [{"start", "end"}], "boundaries", "confidence",
-///  "pending", "params"} with 0-based inclusive frames.
+///  "pending", "candidates": {"angle", "distance"} (each the candidates' frames), "params"} with
+///  0-based inclusive frames.
 [[nodiscard]] nlohmann::json segmentation_json(const std::string& take, double fps,
                                                const Segmentation& result,
                                                const nlohmann::json& params);

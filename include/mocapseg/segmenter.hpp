@@ -64,9 +64,10 @@ struct SegmenterParams {
 [[nodiscard]] SegmenterParams at_frame_rate(SegmenterParams params, double fps);
 
 /// The peak picker of a scale-free detector (recurrence, divergence), for offline and
-/// streaming alike: its threshold, min_segment apart, pending regions of `recurrence.pending`
-/// (recurrence) or `divergence.window` (divergence) frames either side at most, confirmed for
-/// the stream after `recurrence.confirmation` (recurrence) or min_segment - 1 frames
+/// streaming alike: its threshold, min_segment apart, pending regions reaching at most
+/// `recurrence.pending` frames after the peak and `recurrence.pending_before` before it (0:
+/// `pending`) (recurrence), or `divergence.window` frames either side (divergence), confirmed
+/// for the stream after `recurrence.confirmation` (recurrence) or min_segment - 1 frames
 /// (divergence).
 [[nodiscard]] ScorePeakPicker score_peak_picker(const SegmenterParams& params);
 
@@ -94,6 +95,20 @@ struct Segmentation {
 /// stream, whose CCF levels are its own window's, makes the offline choice.
 [[nodiscard]] Eigen::MatrixXd short_segment_signal(Method method, const TakeFeatures& features,
                                                    const Eigen::VectorXd& ccf_level);
+
+/// The checks on whole segments that end the segmentation, offline's and the stream's at the
+/// take's end alike, so that both keep the same boundaries. In order: the minimum segment
+/// (enforce_min_segment by `short_segment`, a short_segment_signal; skipped when it has no rows,
+/// as the stream's when its history has lost the take's first frame and with it the first
+/// segment's length), the recurrence test (keep_where_score_reaches on `novelty`, the recurrence
+/// score per frame, when verify.min_novelty > 0; else it may be empty) and the GMM merge
+/// (merge_similar_segments). `boundaries` are ascending; they and both signals' rows count
+/// `features`' frames.
+[[nodiscard]] std::vector<int> check_whole_segments(std::vector<int> boundaries,
+                                                    const TakeFeatures& features,
+                                                    const Eigen::MatrixXd& short_segment,
+                                                    const Eigen::VectorXd& novelty,
+                                                    const SegmenterParams& params);
 
 /// Methods pca and ppca fill only frames, boundaries and segments, from features.rotations.
 

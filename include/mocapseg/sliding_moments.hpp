@@ -56,8 +56,6 @@ class SlidingMoments {
 
   /// Rows currently in the window: min(pushes, W).
   [[nodiscard]] std::size_t count() const noexcept { return rows_.size(); }
-  [[nodiscard]] std::size_t window() const noexcept { return rows_.capacity(); }
-  [[nodiscard]] std::size_t recompute_every() const noexcept { return recompute_every_; }
   [[nodiscard]] bool full() const noexcept { return rows_.full(); }
   /// The rows held, oldest first (absolute indices count pushes since construction).
   [[nodiscard]] const RingBuffer<Vector>& rows() const noexcept { return rows_; }

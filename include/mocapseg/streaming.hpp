@@ -99,6 +99,9 @@ class StreamingSegmenter {
   /// A segmenter fed feature rows (push_features) instead of frames: offline's for the paper's
   /// detector, which is this stream run to the take's end (segment_take).
   explicit StreamingSegmenter(const StreamParams& params);
+  /// Neither copyable nor movable: its feature channels refer to its own parameters.
+  StreamingSegmenter(const StreamingSegmenter&) = delete;
+  StreamingSegmenter& operator=(const StreamingSegmenter&) = delete;
 
   /// Consumes one frame; returns the events it caused (valid until the next call). A channel
   /// value that is not finite (a device's NaN) takes that channel's last finite value (0 before
@@ -125,7 +128,6 @@ class StreamingSegmenter {
   [[nodiscard]] int repaired_frames() const { return repaired_frames_; }
   /// The last pushed frame's channel values as segmented: non-finite ones held (push()).
   [[nodiscard]] const std::vector<double>& segmented_channels() const { return held_channels_; }
-  [[nodiscard]] const StreamParams& params() const { return params_; }
   /// Refinements started so far (each snapshots its neighbourhood: the one per-frame allocation
   /// besides events).
   [[nodiscard]] int refinements_started() const { return refinements_started_; }
@@ -255,13 +257,12 @@ class StreamingSegmenter {
   /// Marks `change` refined at `frame`; a refined event unless it was refined there already.
   void set_refined(Change& change, int frame);
   void reverify_all();
-  /// Of boundaries `held` (relative to the first frame), those the offline minimum segment
-  /// keeps: a shorter segment merges into the nearer neighbour (short_segment_signal). `take` is
-  /// the whole take's features (when the history holds it all).
-  [[nodiscard]] std::vector<int> keep_long_segments(const std::vector<int>& held,
-                                                    const TakeFeatures& take) const;
-  /// Of boundaries `held` (relative to frame `oldest`), those the recurrence test keeps.
-  [[nodiscard]] std::vector<int> keep_new_poses(const std::vector<int>& held, int oldest) const;
+  /// After finish(), the offline minimum segment's signal (short_segment_signal) of `take`, the
+  /// whole take's features (when the history holds it all).
+  [[nodiscard]] Eigen::MatrixXd short_segment_signal_of(const TakeFeatures& take) const;
+  /// After finish(), the recurrence score of frames `oldest` on, for the boundary test
+  /// (VerifyParams::min_novelty); empty without the test.
+  [[nodiscard]] Eigen::VectorXd novelty_since(int oldest) const;
   void retract_near_end();
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
   [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;

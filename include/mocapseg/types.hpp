@@ -1,7 +1,6 @@
 // Basic value types shared by every stage: frame intervals, segmentations and their conversions.
 #pragma once
 
-#include <cstdint>
 #include <vector>
 
 namespace mocapseg {
@@ -12,10 +11,15 @@ inline constexpr double kCmuFps = 120.0;
 /// Throws std::invalid_argument unless `fps` is a frame rate: positive and finite.
 void check_frame_rate(double fps);
 
+/// `frame` (a frame number or a count of frames) at `from_fps` as the frame at the same time at
+/// `to_fps`, rounded to the nearest. Throws as check_frame_rate, and std::invalid_argument when
+/// the result does not fit an int (one rate absurdly above the other).
+[[nodiscard]] int rescale_frame(int frame, double from_fps, double to_fps);
+
 /// Every frame-count parameter is documented, defaulted and set in frames at kCmuFps, so that
 /// it names one duration at any capture rate. `frames_at_120` at a source of `fps` frames per
 /// second: rounded to the nearest frame, and at least 1 when it was positive (0 stays 0).
-/// Throws as check_frame_rate.
+/// Throws as rescale_frame.
 [[nodiscard]] int frames_at_rate(int frames_at_120, double fps);
 
 /// A closed interval of 0-based frame indices, [start, end] inclusive.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <stdexcept>
 
 #include "mocapseg/bvh.hpp"
@@ -37,13 +36,46 @@ ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Mot
   return options;
 }
 
-std::string lower_extension(const std::string& path) {
-  std::string extension = std::filesystem::path(path).extension().string();
-  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return extension;
+ReplayOptions at_rate(ReplayOptions options, double fps) {
+  options.fps = fps;
+  return options;
+}
+
+RecordedTake read_bvh_take(const TakeFiles& files) {
+  if (!files.asf.empty() || !files.amc.empty())
+    throw std::invalid_argument("take: the BVH file " + files.bvh +
+                                " holds its own skeleton and motion; got also '" +
+                                (files.asf.empty() ? files.amc : files.asf) + "'");
+  BvhTake bvh = read_bvh(files.bvh);
+  if (files.frames > 0 && files.frames < bvh.motion.frames())
+    bvh.motion.channels.conservativeResize(files.frames, Eigen::NoChange);
+  RecordedTake take;
+  take.fps = bvh.fps();
+  take.skeleton = std::move(bvh.skeleton);
+  take.motion = std::move(bvh.motion);
+  take.bvh_layout = std::move(bvh.layout);
+  return take;
+}
+
+RecordedTake read_acclaim_take(const TakeFiles& files) {
+  if (files.asf.empty() || files.amc.empty())
+    throw std::invalid_argument("take: give an ASF skeleton with its AMC motion, or a BVH file");
+  RecordedTake take;
+  take.skeleton = read_asf(files.asf);
+  take.motion = read_amc(files.amc, take.skeleton, files.frames);
+  return take;
 }
 
 }  // namespace
+
+RecordedTake read_take(const TakeFiles& files) {
+  RecordedTake take = files.bvh.empty() ? read_acclaim_take(files) : read_bvh_take(files);
+  if (files.fps > 0) {
+    take.fps = files.fps;
+    take.bvh_layout.frame_time = 1.0 / files.fps;  // a given rate corrects the file's in clips
+  }
+  return take;
+}
 
 ReplayDriver::ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options,
                            BvhLayout bvh_layout)
@@ -52,6 +84,10 @@ ReplayDriver::ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions optio
       options_(checked(options, skeleton_, motion_)),
       bvh_layout_(std::move(bvh_layout)),
       pacing_errors_(static_cast<std::size_t>(options_.to - options_.from + 1)) {}
+
+ReplayDriver::ReplayDriver(RecordedTake take, ReplayOptions options)
+    : ReplayDriver(std::move(take.skeleton), std::move(take.motion), at_rate(options, take.fps),
+                   std::move(take.bvh_layout)) {}
 
 ReplayDriver::~ReplayDriver() { stop(); }
 
@@ -142,32 +178,6 @@ void ReplayDriver::play(const Callback& callback) {
       frames_sent_.fetch_add(1, std::memory_order_relaxed);
     }
   } while (options_.loop);
-}
-
-ReplayDriver open_take(const std::string& skeleton_or_bvh, const std::string& amc,
-                       ReplayOptions options) {
-  const std::string extension = lower_extension(skeleton_or_bvh);
-  if (extension == ".bvh") {
-    if (!amc.empty())
-      throw std::invalid_argument("replay: a BVH file holds its own motion; got also '" + amc +
-                                  "'");
-    BvhTake take = read_bvh(skeleton_or_bvh);
-    if (options.fps == 0)
-      options.fps = take.fps();
-    else
-      take.layout.frame_time = 1.0 / options.fps;  // a given rate corrects the file's in clips
-    return ReplayDriver(std::move(take.skeleton), std::move(take.motion), options,
-                        std::move(take.layout));
-  }
-  if (extension == ".asf") {
-    if (amc.empty())
-      throw std::invalid_argument("replay: '" + skeleton_or_bvh + "' needs its AMC motion file");
-    Skeleton skeleton = read_asf(skeleton_or_bvh);
-    Motion motion = read_amc(amc, skeleton);
-    return ReplayDriver(std::move(skeleton), std::move(motion), options);
-  }
-  throw std::invalid_argument("replay: expected an .asf or .bvh file, got '" + skeleton_or_bvh +
-                              "'");
 }
 
 }  // namespace mocapseg::replay

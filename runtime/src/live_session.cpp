@@ -3,10 +3,8 @@
 #include <pthread.h>
 
 #include <algorithm>
-#include <chrono>
 #include <nlohmann/json.hpp>
 
-#include "mocapseg/report.hpp"
 #include "mocapseg/frame_source.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 
@@ -141,10 +139,9 @@ void LiveSession::process(const FrameSlot& slot) {
 void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
   for (const BoundaryEvent& event : events) {
     if (event.type == EventType::end) {
-      nlohmann::json line{{"type", "end"}, {"take", options_.take}, {"frames", segmenter_.frames()},
-                          {"dropped", ring_.dropped()}};
-      line["segments"] = segments_json(segmenter_.segments());
-      fanout_.publish(sinks::OutgoingEvent{0, line.dump()});
+      fanout_.publish(sinks::OutgoingEvent{
+          0, sinks::end_line({options_.take, segmenter_.frames(), options_.fps,
+                              segmenter_.segments(), ring_.dropped(), to_json(options_.stream)})});
     } else {
       // Consumers on other machines compare wall clocks: the causing frame's handover is sent
       // as wall-clock time too, moved back from now by its age on the steady clock.

@@ -21,17 +21,23 @@
 namespace mocapseg::sinks::detail {
 
 /// Binds and listens on host:port (port 0: an ephemeral one); returns the port bound.
-/// Throws boost::system::system_error if it cannot.
+/// Throws boost::system::system_error naming host:port if it cannot.
 inline std::uint16_t listen_on(boost::asio::ip::tcp::acceptor& acceptor, const std::string& host,
                                std::uint16_t port) {
   using tcp = boost::asio::ip::tcp;
-  tcp::resolver resolver(acceptor.get_executor());
-  const tcp::endpoint endpoint = resolver.resolve(host, std::to_string(port)).begin()->endpoint();
-  acceptor.open(endpoint.protocol());
-  acceptor.set_option(tcp::acceptor::reuse_address(true));  // restart without TIME_WAIT
-  acceptor.bind(endpoint);
-  acceptor.listen();
-  return acceptor.local_endpoint().port();
+  try {
+    tcp::resolver resolver(acceptor.get_executor());
+    const tcp::endpoint endpoint =
+        resolver.resolve(host, std::to_string(port)).begin()->endpoint();
+    acceptor.open(endpoint.protocol());
+    acceptor.set_option(tcp::acceptor::reuse_address(true));  // restart without TIME_WAIT
+    acceptor.bind(endpoint);
+    acceptor.listen();
+    return acceptor.local_endpoint().port();
+  } catch (const boost::system::system_error& e) {
+    throw boost::system::system_error(e.code(),
+                                      "cannot listen on " + host + ":" + std::to_string(port));
+  }
 }
 
 /// The start of a server's accept handler: whether to take `socket`. Not while stopping; not when

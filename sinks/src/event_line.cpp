@@ -1,13 +1,25 @@
 #include "mocapseg/sinks/event_line.hpp"
 
 #include <chrono>
+#include <stdexcept>
 
-#include <nlohmann/json.hpp>
+#include "mocapseg/report.hpp"
 
 namespace mocapseg::sinks {
 
+namespace {
+
+// replace: a take name with invalid UTF-8 must not throw on the segmenter's thread.
+std::string dump(const nlohmann::ordered_json& j) {
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+}  // namespace
+
 std::string event_line(const BoundaryEvent& event, const std::string& take, double emitted_wall_s,
                        std::uint64_t seq) {
+  if (event.type == EventType::end)
+    throw std::invalid_argument("event_line: the end of take " + take + " is end_line's");
   // ordered_json: keys in the documented order, so a human reading the log sees seq and type first.
   nlohmann::ordered_json j;
   if (seq != 0) j["seq"] = seq;
@@ -19,11 +31,19 @@ std::string event_line(const BoundaryEvent& event, const std::string& take, doub
   j["take"] = take;
   j["captured_at"] = event.captured_at;
   j["emitted_wall"] = emitted_wall_s;
-  // The end event carries no boundary; its frame count is what a consumer wants (OSC /end sends
-  // it).
-  if (event.type == EventType::end) j["frames"] = event.emitted_at + 1;
-  // replace: a take name with invalid UTF-8 must not throw on the segmenter's thread.
-  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+  return dump(j);
+}
+
+std::string end_line(const TakeEnd& end) {
+  nlohmann::ordered_json j;
+  j["type"] = "end";
+  j["take"] = end.take;
+  j["frames"] = end.frames;
+  j["fps"] = end.fps;
+  j["dropped"] = end.dropped;
+  j["segments"] = segments_json(end.segments);
+  j["params"] = end.params;
+  return dump(j);
 }
 
 std::string stamp_seq(std::string line, std::uint64_t seq) {

@@ -66,11 +66,7 @@ std::vector<std::uint8_t> osc_message_for_line(const std::string& line) {
   if (j.is_discarded() || !j.is_object() || !j.contains("type") || !j["type"].is_string())
     return {};
   const std::string type = j["type"].get<std::string>();
-  if (type == "end") {
-    const std::int32_t frames =
-        j.contains("frames") ? int_field(j, "frames") : int_field(j, "emitted_at") + 1;
-    return osc_message("/mocapseg/end", frames);
-  }
+  if (type == "end") return osc_message("/mocapseg/end", int_field(j, "frames"));
   return osc_message("/mocapseg/boundary", type, int_field(j, "id"), int_field(j, "frame"),
                      int_field(j, "emitted_at"));
 }
@@ -79,15 +75,19 @@ struct OscSink::Impl {
   boost::asio::io_context io;  // never run: sends are synchronous on the sink thread
   boost::asio::ip::udp::socket socket{io};
   boost::asio::ip::udp::endpoint target;
-  std::atomic<std::uint64_t> sent{0}, failed{0};
+  std::atomic<std::uint64_t> sent{0};
 };
 
 OscSink::OscSink(const std::string& host, std::uint16_t port) : impl_(std::make_unique<Impl>()) {
-  boost::asio::ip::udp::resolver resolver(impl_->io);
-  const auto results = resolver.resolve(host, std::to_string(port));  // throws system_error
-  impl_->target = results.begin()->endpoint();
-  impl_->socket.open(impl_->target.protocol());
-  impl_->socket.non_blocking(true);
+  const std::string address = host + ":" + std::to_string(port);
+  try {
+    boost::asio::ip::udp::resolver resolver(impl_->io);
+    impl_->target = resolver.resolve(host, std::to_string(port)).begin()->endpoint();
+    impl_->socket.open(impl_->target.protocol());
+    impl_->socket.non_blocking(true);
+  } catch (const boost::system::system_error& e) {
+    throw boost::system::system_error(e.code(), "OSC to " + address);
+  }
 }
 
 OscSink::~OscSink() = default;
@@ -98,13 +98,11 @@ void OscSink::deliver(const EventPtr& event) noexcept {
     if (message.empty()) return;
     boost::system::error_code ec;
     impl_->socket.send_to(boost::asio::buffer(message), impl_->target, 0, ec);
-    (ec ? impl_->failed : impl_->sent).fetch_add(1);
-  } catch (...) {
-    impl_->failed.fetch_add(1);
+    if (!ec) impl_->sent.fetch_add(1);
+  } catch (...) {  // bad_alloc: this datagram is lost, as a full send buffer loses one
   }
 }
 
 std::uint64_t OscSink::sent() const { return impl_->sent.load(); }
-std::uint64_t OscSink::failed() const { return impl_->failed.load(); }
 
 }  // namespace mocapseg::sinks

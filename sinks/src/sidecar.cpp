@@ -1,11 +1,34 @@
 #include "mocapseg/sinks/sidecar.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 namespace mocapseg::sinks {
+
+namespace {
+
+/// Writes what `write` puts on a stream to `path`; false if any of it failed. Checked after the
+/// close: a full disk shows only when the buffer is flushed.
+bool write_file(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  std::ofstream file(path);
+  write(file);
+  file.close();
+  return !file.fail();
+}
+
+}  // namespace
+
+std::string take_file_name(std::string take) {
+  if (take.empty()) return "take";
+  for (char& c : take)
+    if (c == '/' || c == '\\' || c == '"' || static_cast<unsigned char>(c) < 0x20) c = '_';
+  if (std::all_of(take.begin(), take.end(), [](char c) { return c == '.'; }))
+    std::fill(take.begin(), take.end(), '_');
+  return take;
+}
 
 std::string sidecar_json(const std::string& take, double fps,
                          const std::vector<Interval>& segments, const nlohmann::json& params) {
@@ -36,11 +59,15 @@ void write_sidecars(const std::string& folder, const std::string& take, double f
                     const std::vector<Interval>& segments, const nlohmann::json& params) {
   std::filesystem::create_directories(folder);
   const std::string base = (std::filesystem::path(folder) / take).string();
-  std::ofstream json(base + ".segments.json");
-  json << sidecar_json(take, fps, segments, params);
-  std::ofstream csv(base + ".segments.csv");
-  csv << sidecar_csv(take, fps, segments);
-  if (!json || !csv) throw std::runtime_error(base + ".segments.*: cannot write sidecar files");
+  struct Sidecar {
+    std::string path, text;
+  };
+  const Sidecar sidecars[] = {
+      {base + ".segments.json", sidecar_json(take, fps, segments, params)},
+      {base + ".segments.csv", sidecar_csv(take, fps, segments)}};
+  for (const Sidecar& sidecar : sidecars)
+    if (!write_file(sidecar.path, [&sidecar](std::ostream& out) { out << sidecar.text; }))
+      throw std::runtime_error(sidecar.path + ": cannot write the sidecar");
 }
 
 ClipFormat amc_clips(const Skeleton& skeleton) {
@@ -72,12 +99,10 @@ void require_clip_within(const std::string& take, Eigen::Index frames, const Int
 void write_clip(const std::string& path, const ClipFormat& format,
                 const Eigen::Ref<const ChannelRows>& frames) {
   const std::string partial = path + ".partial";
-  std::ofstream file(partial);
-  format.write(file, frames);
-  file.close();
+  const bool written = write_file(partial, [&](std::ostream& out) { format.write(out, frames); });
   std::error_code renamed;
-  if (file) std::filesystem::rename(partial, path, renamed);
-  if (!file || renamed) {
+  if (written) std::filesystem::rename(partial, path, renamed);
+  if (!written || renamed) {
     std::filesystem::remove(partial, renamed);
     throw std::runtime_error(path + ": cannot write the clip");
   }

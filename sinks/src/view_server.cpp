@@ -70,13 +70,6 @@ Message make_message(const nlohmann::json& json) {
   return std::make_shared<const std::string>(dump(json));
 }
 
-/// A take name as a Content-Disposition filename: no quote, backslash or control character.
-std::string safe_filename(std::string name) {
-  for (char& c : name)
-    if (c == '"' || c == '\\' || static_cast<unsigned char>(c) < 0x20) c = '_';
-  return name;
-}
-
 struct CurveSample {
   int frame = 0;
   double first = 0, second = 0;
@@ -542,7 +535,7 @@ Reply detail::ViewServerImpl::respond(const http::request<http::string_body>& re
       Response response = make_response(
           request, http::status::ok, json ? "application/json" : "text/csv; charset=utf-8", *body);
       response.set(http::field::content_disposition,
-                   "attachment; filename=\"" + safe_filename(files.take) + ".segments." +
+                   "attachment; filename=\"" + take_file_name(files.take) + ".segments." +
                        (json ? "json" : "csv") + "\"");
       return {std::move(response), body};
     }
@@ -619,7 +612,5 @@ std::vector<ViewDisconnect> ViewServer::disconnects() const {
   std::lock_guard lock(impl_->disconnects_mutex);
   return impl_->disconnects;
 }
-
-std::uint64_t ViewServer::telemetry_dropped() const { return impl_->ring.dropped(); }
 
 }  // namespace mocapseg::sinks

@@ -84,7 +84,6 @@ class SampleAssembler {
   Outcome add(const Datagram& datagram) noexcept;
   /// After `complete`: the sample's items, in arrival order (each names its segment).
   [[nodiscard]] std::span<const PoseItem> items() const { return {items_.data(), count_}; }
-  [[nodiscard]] const Header& header() const { return header_; }  ///< of the last datagram added
 
   [[nodiscard]] std::int64_t lost() const { return lost_; }
   [[nodiscard]] std::int64_t late() const { return late_; }
@@ -96,7 +95,6 @@ class SampleAssembler {
 
   std::vector<PoseItem> items_;
   std::size_t count_ = 0;
-  Header header_;
   bool in_progress_ = false, delivered_any_ = false;
   std::uint32_t current_ = 0, delivered_ = 0;
   std::array<std::uint64_t, 2> seen_{};  // datagram indices 0..127 of the current sample

@@ -21,6 +21,8 @@ struct TakeTrigger {
   Kind kind = Kind::start;
   std::string name;                    ///< the take's name (Name VALUE); may be empty
   std::optional<std::int64_t> packet;  ///< PacketID VALUE, when present
+  /// "address:port" the packet came from: set by TriggerListener (parse_take_trigger: empty).
+  std::string sender;
 };
 
 /// The trigger in one packet, or nothing when it is not a CaptureStart/CaptureStop document.
@@ -32,7 +34,8 @@ struct TriggerListenerImpl;
 
 /// Listens for trigger packets on a UDP port (its own io_context and thread "mocapseg-trigger")
 /// and calls `on_trigger` on that thread for each new one. Bad packets are counted and ignored;
-/// an exception from the callback is kept in last_error() and the listener goes on.
+/// an exception from the callback is kept in last_error(), naming the listener and the sender,
+/// and the listener goes on.
 class TriggerListener {
  public:
   using Callback = std::function<void(const TakeTrigger&)>;

@@ -67,8 +67,9 @@ class UsbFrameSource final : public FrameSource {
 
   /// Starts the event thread; frames carry the channels of skeleton() (valid during the call),
   /// Frame::number = the packet's sequence number, Frame::timestamp = steady_seconds() when its
-  /// transfer completed (the device's clock, in the packet, is not the host's). Returns at once whether or not the device is there. An exception from the
-  /// callback, or libusb failing to start, ends the thread and is reported by status().
+  /// transfer completed (the device's clock, in the packet, is not the host's). Returns at once
+  /// whether or not the device is there. An exception from the callback, or libusb failing to
+  /// start, ends the thread and is reported by status().
   /// Throws std::logic_error when already running.
   void start(Callback callback) override;
   /// Cancels the transfers, waits for their callbacks, closes the device and joins the thread.
@@ -79,7 +80,8 @@ class UsbFrameSource final : public FrameSource {
 
   [[nodiscard]] SourceStatus status() const override;
   [[nodiscard]] UsbSourceCounters counters() const;
-  /// The counters as one line: connections, bad CRC, bad header, duplicate, late, garbage bytes.
+  /// The counters as one line: connections, bad CRC, bad header, bad values, duplicate, late,
+  /// garbage bytes, transfer errors.
   [[nodiscard]] std::string diagnostics() const override;
   [[nodiscard]] const Skeleton& skeleton() const override { return skeleton_; }
   [[nodiscard]] const UsbSourceOptions& options() const { return options_; }

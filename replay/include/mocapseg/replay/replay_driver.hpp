@@ -26,12 +26,35 @@
 
 namespace mocapseg::replay {
 
+/// A recorded take's files: an ASF skeleton with its AMC motion, or one BVH file (skeleton and
+/// motion in one).
+struct TakeFiles {
+  std::string asf;
+  std::string amc;
+  std::string bvh;
+  int frames = 0;  ///< read only the first N frames; 0 = all
+  double fps = 0;  ///< the take's capture rate; 0 = its file's (a BVH's Frame Time; AMC: 120)
+};
+
+/// A take read from its files: what replay plays and the offline commands segment.
+struct RecordedTake {
+  Skeleton skeleton;
+  Motion motion;
+  double fps = kCmuFps;  ///< TakeFiles::fps, else a BVH's Frame Time, else CMU's 120
+  BvhLayout bvh_layout;  ///< a BVH take's hierarchy, Frame Time 1 / fps (empty for ASF/AMC)
+};
+
+/// Reads a take with the reader its files call for, whatever their names: BVH when `bvh` is
+/// given, else ASF and AMC. Throws std::invalid_argument when `files` are neither a BVH alone nor
+/// an ASF with its AMC, and the readers' errors (naming the file).
+[[nodiscard]] RecordedTake read_take(const TakeFiles& files);
+
 struct ReplayOptions {
   double speed = 1.0;  ///< times real time, 0.25 .. 16; 0 = as fast as possible, unpaced
   bool loop = false;   ///< after `to`, start again at `from`, until stop()
   int from = 0;        ///< first frame, 0-based
   int to = -1;         ///< last frame, inclusive; -1 = the take's last frame
-  double fps = 0;      ///< the take's frame rate; 0 = 120 (CMU's; open_take reads a BVH's own)
+  double fps = 0;      ///< the take's frame rate (RecordedTake::fps); 0 = 120 (CMU's)
 };
 
 /// A FrameSource whose status() counts frames over all passes of a loop; connected while running,
@@ -43,6 +66,8 @@ class ReplayDriver final : public FrameSource {
   /// `bvh_layout`: the BVH file the take came from (empty for ASF/AMC), to write its frames back.
   ReplayDriver(Skeleton skeleton, Motion motion, ReplayOptions options = {},
                BvhLayout bvh_layout = {});
+  /// Plays `take` at its rate: options.fps is take.fps.
+  ReplayDriver(RecordedTake take, ReplayOptions options);
   ~ReplayDriver() override;  ///< stop()s a running replay
 
   ReplayDriver(const ReplayDriver&) = delete;
@@ -92,12 +117,5 @@ class ReplayDriver final : public FrameSource {
   std::string last_error_;
   SourceThread thread_;  // last: it goes first, joined, before what its thread uses
 };
-
-/// Opens a take for replay, choosing the reader by the first file's extension: `.bvh` (the
-/// second path must be empty; fps from its Frame Time unless options.fps is set) or `.asf`
-/// with its `.amc` (120 fps unless set). Throws std::invalid_argument for any other extension
-/// or a missing/extra motion path, and the readers' errors.
-[[nodiscard]] ReplayDriver open_take(const std::string& skeleton_or_bvh, const std::string& amc,
-                                     ReplayOptions options = {});
 
 }  // namespace mocapseg::replay

@@ -1,6 +1,8 @@
 // One live take: frames handed over by any driver go through a lock-free SPSC ring to the
-// segmenter's own thread, whose events are published to an EventFanout. The driver never waits:
-// when the ring is full the oldest frame is dropped (counted, and reported in the event stream).
+// segmenter's own thread, whose events are published to an EventFanout. A full ring follows
+// SessionOptions::overflow: drop the oldest frame (a live source: the driver never waits), drop
+// the newest, or block the driver (a file replayed losslessly); a dropped frame is counted, and
+// reported in the event stream.
 #pragma once
 
 #include <array>

@@ -41,8 +41,6 @@ class EventLogSink : public EventSink {
 
   /// Highest seq on disk (0 for an empty log): a restarted process continues from last_seq() + 1.
   [[nodiscard]] std::uint64_t last_seq() const { return last_seq_.load(); }
-  [[nodiscard]] std::uint64_t write_errors() const { return write_errors_.load(); }
-  [[nodiscard]] const std::string& path() const { return path_; }
 
  private:
   const std::string path_;
@@ -51,7 +49,7 @@ class EventLogSink : public EventSink {
   long long size_ = 0;  // bytes of complete lines: a failed write is cut back to here
   std::string buffer_;  // line + '\n', reused: no allocation per event once warm
   std::atomic<std::uint64_t> last_seq_{0};
-  std::atomic<std::uint64_t> write_errors_{0};
+  std::atomic<std::uint64_t> write_errors_{0};  // the first one is reported on stderr
 };
 
 }  // namespace mocapseg::sinks

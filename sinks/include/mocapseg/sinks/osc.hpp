@@ -36,15 +36,15 @@ template <class... Args>
 [[nodiscard]] std::vector<std::uint8_t> osc_message_for_line(const std::string& line);
 
 /// Sends each event as one OSC datagram to host:port. The socket is non-blocking: a full send
-/// buffer drops the datagram (counted) rather than stall the sink's thread.
+/// buffer drops the datagram rather than stall the sink's thread.
 class OscSink : public EventSink {
  public:
-  /// Resolves host (a name or address) now; throws if it cannot.
+  /// Resolves host (a name or address) now; throws boost::system::system_error naming
+  /// host:port if it cannot.
   OscSink(const std::string& host, std::uint16_t port);
   ~OscSink() override;
   void deliver(const EventPtr& event) noexcept override;
-  [[nodiscard]] std::uint64_t sent() const;
-  [[nodiscard]] std::uint64_t failed() const;
+  [[nodiscard]] std::uint64_t sent() const;  ///< datagrams the socket took
 
  private:
   struct Impl;

@@ -22,7 +22,14 @@ namespace mocapseg::sinks {
 [[nodiscard]] std::string sidecar_csv(const std::string& take, double fps,
                                       const std::vector<Interval>& segments);
 
-/// Writes <folder>/<take>.segments.json and .csv (creating the folder); throws if it cannot.
+/// `take` as one file name, for the files named after it (sidecars, clips, downloads): every '/',
+/// '\\', '"' and control character (NUL among them) becomes '_', and so does each dot of a name
+/// of dots only ("." or ".."); an empty name becomes "take". So a take's files stay in their
+/// folder whatever its name, and the name needs no quoting in an HTTP header.
+[[nodiscard]] std::string take_file_name(std::string take);
+
+/// Writes <folder>/<take>.segments.json and .csv (creating the folder); throws
+/// std::runtime_error naming the file that cannot be written.
 void write_sidecars(const std::string& folder, const std::string& take, double fps,
                     const std::vector<Interval>& segments, const nlohmann::json& params);
 

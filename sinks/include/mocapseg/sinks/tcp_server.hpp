@@ -47,7 +47,7 @@ class TcpEventServer : public EventSink {
 
   /// Binds host:port (port 0: an ephemeral one, see port()) and starts the "mocapseg-tcp" thread
   /// that owns every socket. log_for_replay may be null (then `since` has only the history).
-  /// Throws boost::system::system_error if it cannot bind.
+  /// Throws boost::system::system_error naming host:port if it cannot resolve or bind it.
   explicit TcpEventServer(const std::string& host = "127.0.0.1", std::uint16_t port = 0,
                           std::shared_ptr<EventLogSink> log_for_replay = nullptr,
                           Options options = {});

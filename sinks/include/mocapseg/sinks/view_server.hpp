@@ -12,7 +12,9 @@
 //   {"type":"events", "events": [line, ...]}                     on connect: the take's events
 //   {"type":"sidecars", "take", "json", "csv"}                  after "end": download paths
 // A page that connects late gets the take, its curves so far (one "frames" message), its events and
-// its sidecars first. GET /sidecar/<take>.segments.json (.csv) returns the --out files' bytes.
+// its sidecars first. GET /sidecar/<n>.json (.csv), the paths the "sidecars" message gives (n
+// counts the ended takes: a take's name may need URL escaping, a number not), returns the bytes
+// --out writes for that take, as an attachment named <take>.segments.json (.csv).
 //
 // Never waits for a browser: per-frame data crosses from the segmenter thread through a bounded
 // lock-free ring (drop-oldest, counted in "view_dropped"); a page whose queue exceeds
@@ -57,7 +59,8 @@ class ViewServer : public EventSink, public FrameObserver {
   using Options = ViewServerOptions;
 
   /// Binds host:port (port 0: an ephemeral one, see port()) and starts the "mocapseg-view"
-  /// thread that owns every socket. Throws boost::system::system_error if it cannot bind.
+  /// thread that owns every socket. Throws boost::system::system_error naming host:port if it
+  /// cannot resolve or bind it.
   explicit ViewServer(const std::string& host = "127.0.0.1", std::uint16_t port = 0,
                       Options options = {});
   ~ViewServer() override;  ///< stop()
@@ -77,7 +80,6 @@ class ViewServer : public EventSink, public FrameObserver {
   [[nodiscard]] std::uint16_t port() const;
   [[nodiscard]] std::size_t pages() const;  ///< connected WebSocket clients
   [[nodiscard]] std::vector<ViewDisconnect> disconnects() const;
-  [[nodiscard]] std::uint64_t telemetry_dropped() const;  ///< samples the ring overwrote
 
  private:
   std::unique_ptr<detail::ViewServerImpl> impl_;  // keeps Boost out of this header
