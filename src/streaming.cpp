@@ -123,6 +123,12 @@ StreamParams streamable(StreamParams params) {
   if (params.segmenter.refine.context <= 0)
     throw std::invalid_argument("streaming: refinement needs a bounded context (--gmm-context "
                                 "above 0), got " + std::to_string(params.segmenter.refine.context));
+  // The stream keeps a change one feature set alone sees, as twists need (README): dropping
+  // those is a setting of the whole-take steps' region pairing only.
+  if (method == Method::paper && !params.segmenter.regions.keep_unpaired)
+    throw std::invalid_argument("streaming: the paper's stream keeps a change one feature set "
+                                "alone sees; --keep-unpaired false is a setting of "
+                                "--method paper-whole-take");
   if (method == Method::paper && params.segmenter.ccf.resolve_every < 1)
     throw std::invalid_argument("streaming: the paper's detector re-solves its PPCA every "
                                 "resolve_every frames (--resolve-every), which must be at least "

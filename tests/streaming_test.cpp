@@ -412,6 +412,20 @@ TEST(Streaming, ThePapersDetectorRefusesAResolveCadenceBelowOneFrame) {
   EXPECT_THROW((void)segment_take(f, params.segmenter), std::invalid_argument);
 }
 
+// Dropping one-set changes is a setting of the whole-take steps' pairing, which the stream does
+// not run: refused rather than ignored.
+TEST(Streaming, ThePapersStreamRefusesToDropChangesOneFeatureSetSees) {
+  StreamParams params;
+  params.segmenter.method = Method::paper;
+  params.segmenter.regions.keep_unpaired = false;
+  EXPECT_THROW(StreamingSegmenter(Skeleton{}, params), std::invalid_argument);
+  const TakeFeatures f = synthetic(60, [](int t, int) { return t < 30 ? 0.0 : 1.0; },
+                                   [](int, int) { return 0.3; });
+  EXPECT_THROW((void)segment_take(f, params.segmenter), std::invalid_argument);
+  params.segmenter.method = Method::paper_whole_take;
+  EXPECT_NO_THROW((void)segment_take(f, params.segmenter));
+}
+
 // Its feature channels refer to its own parameters, which a copy or a move would leave behind.
 static_assert(!std::is_copy_constructible_v<StreamingSegmenter> &&
               !std::is_move_constructible_v<StreamingSegmenter> &&
