@@ -614,6 +614,7 @@ TEST(Sidecars, ATakesFileNameStaysInItsFolder) {
   EXPECT_EQ(take_file_name("/etc/passwd"), "_etc_passwd");
   EXPECT_EQ(take_file_name("C:\\takes\\\"x\""), "C:_takes__x_");
   EXPECT_EQ(take_file_name(std::string("a\0b\n", 4)), "a_b_");
+  EXPECT_EQ(take_file_name("a\x7f" "b"), "a_b");  // DEL is a control character too
   EXPECT_EQ(take_file_name(".."), "__");
   EXPECT_EQ(take_file_name("."), "_");
   EXPECT_EQ(take_file_name(""), "take");

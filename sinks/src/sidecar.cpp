@@ -24,7 +24,8 @@ bool write_file(const std::string& path, const std::function<void(std::ostream&)
 std::string take_file_name(std::string take) {
   if (take.empty()) return "take";
   for (char& c : take)
-    if (c == '/' || c == '\\' || c == '"' || static_cast<unsigned char>(c) < 0x20) c = '_';
+    if (c == '/' || c == '\\' || c == '"' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      c = '_';
   if (std::all_of(take.begin(), take.end(), [](char c) { return c == '.'; }))
     std::fill(take.begin(), take.end(), '_');
   return take;
