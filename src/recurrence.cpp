@@ -81,11 +81,9 @@ void RecurrenceDetector::add_sample(const PoseRow& pose) {
   }
 }
 
-bool RecurrenceDetector::same_moment(int a, int b) const {
-  if (std::abs(a - b) <= exclusion_samples_) return true;
-  const double travelled = std::abs(path_[static_cast<std::size_t>(slot(a))] -
-                                    path_[static_cast<std::size_t>(slot(b))]);
-  return travelled < params_.path_exclusion;
+bool RecurrenceDetector::same_moment(int a, double path_at_a, int b) const {
+  return std::abs(a - b) <= exclusion_samples_ ||
+         std::abs(path_at_a - path_[static_cast<std::size_t>(slot(b))]) < params_.path_exclusion;
 }
 
 double RecurrenceDetector::mean_nearest(int first_a, int count_a, int first_b, int count_b,
@@ -93,10 +91,13 @@ double RecurrenceDetector::mean_nearest(int first_a, int count_a, int first_b, i
   double sum = 0;
   int counted = 0;
   for (int a = first_a; a < first_a + count_a; ++a) {
+    // The inner loop is the detector's cost: what depends on `a` alone is read once.
+    const int slot_a = slot(a);
+    const double path_at_a = path_[static_cast<std::size_t>(slot_a)];
     double nearest = std::numeric_limits<double>::infinity();
     for (int b = first_b; b < first_b + count_b; ++b)
-      if (!within || !same_moment(a, b))
-        nearest = std::min(nearest, distance_(slot(a), slot(b)));
+      if (!within || !same_moment(a, path_at_a, b))
+        nearest = std::min(nearest, distance_(slot_a, slot(b)));
     if (nearest < std::numeric_limits<double>::infinity()) {
       sum += nearest;
       ++counted;

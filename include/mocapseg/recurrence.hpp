@@ -106,8 +106,8 @@ class RecurrenceDetector {
  private:
   [[nodiscard]] int slot(int sample) const { return sample % capacity_; }
   /// Whether two samples of one window are too near, in time or along the path, to be
-  /// neighbours.
-  [[nodiscard]] bool same_moment(int a, int b) const;
+  /// neighbours (`path_at_a`: sample a's path length, read once per a by the caller).
+  [[nodiscard]] bool same_moment(int a, double path_at_a, int b) const;
   void add_sample(const PoseRow& pose);
   [[nodiscard]] std::optional<double> score_at(int sample, int samples_after) const;
   [[nodiscard]] double mean_nearest(int first_a, int count_a, int first_b, int count_b,
