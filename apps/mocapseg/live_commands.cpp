@@ -109,6 +109,8 @@ struct SourceOptions {
     if (error != std::errc() || last != end)
       throw CLI::ValidationError(
           "--speed", "expected times real time, 0.25 .. 16, or 'max', got '" + speed + "'");
+    if (!(factor >= replay::kMinSpeed && factor <= replay::kMaxSpeed))
+      throw CLI::ValidationError("--speed", replay::speed_range_error(factor));
     return factor;
   }
 

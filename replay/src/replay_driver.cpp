@@ -3,12 +3,20 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "mocapseg/bvh.hpp"
 #include "mocapseg/types.hpp"
 
 namespace mocapseg::replay {
+
+std::string speed_range_error(double speed) {
+  std::ostringstream message;
+  message << "speed must be 0 (as fast as possible) or " << kMinSpeed << " .. " << kMaxSpeed
+          << ", got " << speed;
+  return message.str();
+}
 
 namespace {
 
@@ -24,10 +32,8 @@ ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Mot
   if (options.fps == 0) options.fps = kCmuFps;
   if (!(options.fps > 0) || !std::isfinite(options.fps))
     throw std::invalid_argument("replay: fps must be positive, got " + std::to_string(options.fps));
-  if (options.speed != 0 && !(options.speed >= 0.25 && options.speed <= 16))
-    throw std::invalid_argument(
-        "replay: speed must be 0 (as fast as possible) or 0.25 .. 16, got " +
-        std::to_string(options.speed));
+  if (options.speed != 0 && !(options.speed >= kMinSpeed && options.speed <= kMaxSpeed))
+    throw std::invalid_argument("replay: " + speed_range_error(options.speed));
   if (options.to == -1) options.to = motion.frames() - 1;
   if (options.from < 0 || options.from > options.to || options.to >= motion.frames())
     throw std::invalid_argument("replay: frame range " + std::to_string(options.from) + ".." +

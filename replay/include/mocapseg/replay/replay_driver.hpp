@@ -49,8 +49,14 @@ struct RecordedTake {
 /// an ASF with its AMC, and the readers' errors (naming the file).
 [[nodiscard]] RecordedTake read_take(const TakeFiles& files);
 
+/// The paced speeds a replay takes, times real time (0 besides: unpaced).
+inline constexpr double kMinSpeed = 0.25;
+inline constexpr double kMaxSpeed = 16;
+/// What is wrong with a speed outside them ("speed must be ... got 20"), for every caller.
+[[nodiscard]] std::string speed_range_error(double speed);
+
 struct ReplayOptions {
-  double speed = 1.0;  ///< times real time, 0.25 .. 16; 0 = as fast as possible, unpaced
+  double speed = 1.0;  ///< times real time, kMinSpeed .. kMaxSpeed; 0 = as fast as possible, unpaced
   bool loop = false;   ///< after `to`, start again at `from`, until stop()
   int from = 0;        ///< first frame, 0-based
   int to = -1;         ///< last frame, inclusive; -1 = the take's last frame
