@@ -457,8 +457,8 @@ TEST(Cli, ReplayRefusesBadSpeedsAndAddressesNamingTheFlag) {
   };
   expect_refused("--speed fast", {"--speed", "'fast'"});
   expect_refused("--speed 2x", {"--speed", "'2x'"});
-  expect_refused("--speed 20", {"--speed", "0.25 .. 16", "got 20"});
-  expect_refused("--speed 0", {"--speed", "got 0"});  // unpaced is spelt 'max'
+  expect_refused("--speed 20", {"--speed", "0.25 .. 16", "'20'"});
+  expect_refused("--speed 0", {"--speed", "'0'"});  // unpaced is spelt 'max'
   expect_refused("--speed max --serve 127.0.0.1:47150junk", {"--serve", "'127.0.0.1:47150junk'"});
   expect_refused("--speed max --serve 127.0.0.1:65536", {"--serve", "'127.0.0.1:65536'"});
   expect_refused("--speed max --osc nosuchhost.invalid:9000", {"--osc", "nosuchhost.invalid:9000"});

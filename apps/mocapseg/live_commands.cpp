@@ -106,11 +106,10 @@ struct SourceOptions {
     double factor = 0;
     const char* end = speed.data() + speed.size();
     const auto [last, error] = std::from_chars(speed.data(), end, factor);
-    if (error != std::errc() || last != end)
+    if (error != std::errc() || last != end ||
+        !(factor >= replay::kMinSpeed && factor <= replay::kMaxSpeed))
       throw CLI::ValidationError(
           "--speed", "expected times real time, 0.25 .. 16, or 'max', got '" + speed + "'");
-    if (!(factor >= replay::kMinSpeed && factor <= replay::kMaxSpeed))
-      throw CLI::ValidationError("--speed", replay::speed_range_error(factor));
     return factor;
   }
 

@@ -11,13 +11,6 @@
 
 namespace mocapseg::replay {
 
-std::string speed_range_error(double speed) {
-  std::ostringstream message;
-  message << "speed must be 0 (as fast as possible) or " << kMinSpeed << " .. " << kMaxSpeed
-          << ", got " << speed;
-  return message.str();
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -32,8 +25,12 @@ ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Mot
   if (options.fps == 0) options.fps = kCmuFps;
   if (!(options.fps > 0) || !std::isfinite(options.fps))
     throw std::invalid_argument("replay: fps must be positive, got " + std::to_string(options.fps));
-  if (options.speed != 0 && !(options.speed >= kMinSpeed && options.speed <= kMaxSpeed))
-    throw std::invalid_argument("replay: " + speed_range_error(options.speed));
+  if (options.speed != 0 && !(options.speed >= kMinSpeed && options.speed <= kMaxSpeed)) {
+    std::ostringstream message;
+    message << "replay: speed must be 0 (as fast as possible) or " << kMinSpeed << " .. "
+            << kMaxSpeed << ", got " << options.speed;
+    throw std::invalid_argument(message.str());
+  }
   if (options.to == -1) options.to = motion.frames() - 1;
   if (options.from < 0 || options.from > options.to || options.to >= motion.frames())
     throw std::invalid_argument("replay: frame range " + std::to_string(options.from) + ".." +

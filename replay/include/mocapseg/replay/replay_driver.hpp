@@ -52,8 +52,6 @@ struct RecordedTake {
 /// The paced speeds a replay takes, times real time (0 besides: unpaced).
 inline constexpr double kMinSpeed = 0.25;
 inline constexpr double kMaxSpeed = 16;
-/// What is wrong with a speed outside them ("speed must be ... got 20"), for every caller.
-[[nodiscard]] std::string speed_range_error(double speed);
 
 struct ReplayOptions {
   double speed = 1.0;  ///< times real time, kMinSpeed .. kMaxSpeed; 0 = as fast as possible, unpaced
