@@ -1,6 +1,7 @@
 #include "mocapseg/streaming.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <future>
@@ -175,7 +176,12 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton* skeleton, const StreamPar
     positions_.resize(3, kinematics_->joints());
   }
   events_.reserve(16);
-  changes_.reserve(256);
+  // Changes are at least a minimum segment apart: the history holds this many refined ones,
+  // plus the few not yet decided (changes_held()).
+  const int spacing = std::max(1, params_.segmenter.coarse.min_segment);
+  changes_.reserve(static_cast<std::size_t>(params_.history / spacing + 16));
+  retired_boundaries_.reserve(1024);  // then grows by doubling: 4 bytes a boundary, never per frame
+  abandoned_jobs_.reserve(4);
 }
 
 const std::vector<BoundaryEvent>& StreamingSegmenter::push(const Frame& frame) {
@@ -213,6 +219,7 @@ const std::vector<BoundaryEvent>& StreamingSegmenter::push_rows(double timestamp
   if (!uses_score_peaks(params_))
     add_cuts(angle_channel_.push(angles_row_), distance_channel_.push(distances_row_));
   refine_ready(false);
+  retire_past_history();
   return events_;
 }
 
@@ -353,7 +360,7 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
     // A higher score came after the open peak was confirmed (and perhaps refined): that
     // boundary is void, as offline never had it. (Refinement may have retracted it already.)
     emit(EventType::retracted, *open, open->position());
-    changes_.erase(open);
+    erase_change(static_cast<std::size_t>(open - changes_.begin()));
   }
   if (update.fresh) {
     // Peaks come in frame order, at least min_segment apart: a new one is the last change.
@@ -491,7 +498,7 @@ void StreamingSegmenter::retract_unverified(std::size_t index) {
     changes_[index + 1].left_floor = std::max(changes_[index + 1].left_floor, floor);
   else
     next_left_floor_ = floor;
-  changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(index));
+  erase_change(index);
 }
 
 void StreamingSegmenter::apply_refinements(bool all) {
@@ -528,8 +535,31 @@ void StreamingSegmenter::retract_near_end() {
     const Change& c = changes_[k];
     if (c.position() <= last_start) break;
     emit(EventType::retracted, c, c.position());
-    changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
+    erase_change(k);
   }
+}
+
+void StreamingSegmenter::retire_past_history() {
+  const int oldest = static_cast<int>(angle_history_.first_absolute());
+  std::size_t retired = 0;
+  // In frame order: the first ones leave the history first. An unverified or refining change
+  // is not final yet, nor is any after it.
+  while (retired < changes_.size()) {
+    const Change& c = changes_[retired];
+    if (!c.refined || c.unverified || c.job.valid() || c.pending.frames.end >= oldest) break;
+    retired_boundaries_.push_back(c.frame);
+    ++retired;
+  }
+  if (retired > 0)
+    changes_.erase(changes_.begin(), changes_.begin() + static_cast<std::ptrdiff_t>(retired));
+  std::erase_if(abandoned_jobs_, [](const std::shared_future<std::optional<int>>& job) {
+    return job.wait_for(std::chrono::seconds(0)) != std::future_status::timeout;
+  });
+}
+
+void StreamingSegmenter::erase_change(std::size_t index) {
+  if (changes_[index].job.valid()) abandoned_jobs_.push_back(std::move(changes_[index].job));
+  changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(index));
 }
 
 void StreamingSegmenter::reverify_all() {
@@ -551,7 +581,7 @@ void StreamingSegmenter::reverify_all() {
     if (!c.refined || c.frame <= oldest) continue;
     if (std::find(kept.begin(), kept.end(), c.frame - oldest) != kept.end()) continue;
     emit(EventType::retracted, c, c.frame);
-    changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(k));
+    erase_change(k);
     --k;
   }
 }
@@ -683,7 +713,7 @@ Segmentation StreamingSegmenter::segmentation() const {
 }
 
 std::vector<Interval> StreamingSegmenter::segments() const {
-  std::vector<int> boundaries;
+  std::vector<int> boundaries = retired_boundaries_;
   for (const Change& c : changes_)
     if (c.refined) boundaries.push_back(c.frame);
   return segments_from_boundaries(boundaries, frames_);

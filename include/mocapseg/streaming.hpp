@@ -135,6 +135,12 @@ class StreamingSegmenter {
   /// does this also runs the refinement; a revision that does not move its boundary emits no
   /// event).
   [[nodiscard]] int refinements_decided() const { return refinements_decided_; }
+  /// Changes still tracked: provisional, being refined, or refined with their pending region in
+  /// the history. A refined boundary whose pending region has left the history is final (nothing
+  /// that can still come models its frames) and is kept as its frame alone, so in a session of
+  /// any length this stays below history / min_segment plus the few changes not yet decided, and
+  /// so does the work each frame does over them.
+  [[nodiscard]] int changes_held() const { return static_cast<int>(changes_.size()); }
   /// The newest values of the detector's curves, for a live view.
   [[nodiscard]] CurvePoint latest_curves() const;
   /// What latest_curves() holds: {"names": [one or two], "max": the top of their scale,
@@ -264,6 +270,12 @@ class StreamingSegmenter {
   /// (VerifyParams::min_novelty); empty without the test.
   [[nodiscard]] Eigen::VectorXd novelty_since(int oldest) const;
   void retract_near_end();
+  /// Moves the refined boundaries whose pending region has left the history to
+  /// retired_boundaries_ (changes_held()).
+  void retire_past_history();
+  /// Erases changes_[index]. A refinement still running on a worker thread is kept until it
+  /// ends: the last reference to std::async's result waits for it, which would stall push().
+  void erase_change(std::size_t index);
   [[nodiscard]] int confidence_start_before(std::size_t index) const;
   [[nodiscard]] TakeFeatures history_rows(const Interval& rows) const;
   void emit(EventType type, const Change& change, int frame);
@@ -287,7 +299,9 @@ class StreamingSegmenter {
   ScoreCurveBuilder divergence_curve_{1};
   ScorePeakPicker peaks_;
   CurvePoint latest_score_;  // the scale-free detector's newest score value
-  std::vector<Change> changes_;  // in frame order; refined ones stay for segments()
+  std::vector<Change> changes_;  // in frame order; refined ones stay while the history holds them
+  std::vector<int> retired_boundaries_;  // refined boundaries before changes_, for segments()
+  std::vector<std::shared_future<std::optional<int>>> abandoned_jobs_;  // erase_change()
   std::vector<BoundaryEvent> events_;
   int frames_ = 0;
   bool finished_ = false;
