@@ -724,6 +724,7 @@ struct LatencyCommand {
       runtime::SessionOptions options{stream, 1024, source.overflow_policy("auto"),
                                       source.name() + "#" + std::to_string(i)};
       options.fps = drivers.back()->options().fps;
+      options.keep_latencies = true;
       sessions.push_back(
           std::make_unique<runtime::LiveSession>(drivers.back()->skeleton(), options, fanout));
     }

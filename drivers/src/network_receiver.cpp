@@ -1,7 +1,5 @@
 #include "mocapseg/drivers/network_receiver.hpp"
 
-#include <pthread.h>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -33,20 +31,16 @@ void ReceiverImpl::start(FrameSource::Callback callback) {
   if (started_) throw std::logic_error(peer_ + ": already started");
   started_ = true;
   callback_ = std::move(callback);
-  frames_.store(0);
-  running_.store(true);
-  thread_ = std::thread([this] { run(); });
-  pthread_setname_np(thread_.native_handle(), thread_name_.c_str());
+  thread_.start(
+      thread_name_.c_str(), "already started", [this] { frames_.store(0); }, [this] { run(); });
 }
 
 void ReceiverImpl::stop() {
   io_.stop();  // thread-safe; from the callback it only asks
-  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+  thread_.join();
 }
 
-void ReceiverImpl::wait() {
-  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
-}
+void ReceiverImpl::wait() { thread_.join(); }
 
 void ReceiverImpl::run() noexcept {
   try {
@@ -58,12 +52,11 @@ void ReceiverImpl::run() noexcept {
     report("unknown exception");
   }
   connected_.store(false);
-  running_.store(false);
 }
 
 SourceStatus ReceiverImpl::status() const {
   SourceStatus status;
-  status.running = running_.load();
+  status.running = thread_.running();
   status.connected = connected_.load();
   status.frames = frames_.load();
   status.dropped = lost_.load();

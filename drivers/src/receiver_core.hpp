@@ -11,12 +11,12 @@
 #include <cstdint>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "mocapseg/drivers/network_receiver.hpp"
 #include "mocapseg/drivers/pose_mapping.hpp"
 #include "mocapseg/drivers/segment_map.hpp"
+#include "mocapseg/source_thread.hpp"
 
 namespace mocapseg::drivers::detail {
 
@@ -81,9 +81,9 @@ class ReceiverImpl {
   std::vector<double> channels_;
   FrameSource::Callback callback_;
 
-  std::thread thread_;
+  SourceThread thread_;  // the io thread: a frame callback may stop its own receiver
   bool started_ = false;  // start() runs once (the caller's thread)
-  std::atomic<bool> running_{false}, connected_{false};
+  std::atomic<bool> connected_{false};
   std::atomic<std::int64_t> frames_{0};
   mutable std::mutex mutex_;  // guards last_error_
   std::string last_error_;

@@ -34,7 +34,8 @@ LiveSession::LiveSession(const Skeleton& skeleton, SessionOptions options,
     throw std::invalid_argument("skeleton has " + std::to_string(skeleton.channels) +
                                 " channels; a live frame holds at most " +
                                 std::to_string(FrameSlot::kMaxChannels));
-  frame_latencies_.reserve(1 << 20);  // 2.4 h at 120 fps before the vector ever grows
+  if (options_.keep_latencies)
+    frame_latencies_.reserve(1 << 20);  // 2.4 h at 120 fps before the vector ever grows
   // A minute of frames before the recording grows (doubling: rare, never per frame).
   if (options_.record)
     recorded_.reserve(static_cast<std::size_t>(60 * options_.fps) *
@@ -77,7 +78,9 @@ Eigen::Map<const ChannelRows> LiveSession::recorded_frames() const {
 
 SessionStats LiveSession::stats() const {
   return {processed_.load(), ring_.dropped(), published_.load(), repaired_.load(),
-          first_handover_,    last_handover_,  last_processed_};
+          first_handover_.load(std::memory_order_relaxed),
+          last_handover_.load(std::memory_order_relaxed),
+          last_processed_.load(std::memory_order_relaxed)};
 }
 
 void LiveSession::run() noexcept {
@@ -105,7 +108,7 @@ void LiveSession::run() noexcept {
     write_take_files();
     publish(last);
     // The finished take's last frame and CCF values (finish() flushed the smoothing).
-    if (!frame_latencies_.empty()) observe(frame_latencies_.back());
+    if (last_latency_ >= 0) observe(last_latency_);
   } catch (const std::exception& e) {
     publish_error(e.what());
   }
@@ -117,12 +120,14 @@ void LiveSession::process(const FrameSlot& slot) {
     const std::vector<double>& segmented = segmenter_.segmented_channels();
     recorded_.insert(recorded_.end(), segmented.begin(), segmented.end());
   }
-  last_processed_ = steady_seconds();
-  frame_latencies_.push_back(last_processed_ - slot.handed_over);
-  if (segmenter_.frames() % std::max(options_.observe_every, 1) == 0)
-    observe(frame_latencies_.back());
-  if (processed_.load(std::memory_order_relaxed) == 0) first_handover_ = slot.handed_over;
-  last_handover_ = slot.handed_over;
+  const double processed_at = steady_seconds();
+  last_processed_.store(processed_at, std::memory_order_relaxed);
+  last_latency_ = processed_at - slot.handed_over;
+  if (options_.keep_latencies) frame_latencies_.push_back(last_latency_);
+  if (segmenter_.frames() % std::max(options_.observe_every, 1) == 0) observe(last_latency_);
+  if (processed_.load(std::memory_order_relaxed) == 0)
+    first_handover_.store(slot.handed_over, std::memory_order_relaxed);
+  last_handover_.store(slot.handed_over, std::memory_order_relaxed);
   processed_.fetch_add(1, std::memory_order_relaxed);
   repaired_.store(static_cast<std::uint64_t>(segmenter_.repaired_frames()),
                   std::memory_order_relaxed);
@@ -150,7 +155,7 @@ void LiveSession::publish(const std::vector<BoundaryEvent>& events) {
       outgoing.captured_at = wall - (steady_seconds() - event.captured_at);
       fanout_.publish(outgoing, options_.take, wall);
     }
-    event_latencies_.push_back(steady_seconds() - event.captured_at);
+    if (options_.keep_latencies) event_latencies_.push_back(steady_seconds() - event.captured_at);
     published_.fetch_add(1, std::memory_order_relaxed);
   }
 }

@@ -43,6 +43,9 @@ struct SessionOptions {
   double fps = kCmuFps;
   /// Keep every segmented frame's channels (recorded_frames()); `clips` implies it.
   bool record = false;
+  /// Keep every frame's and event's latency (frame_latencies(), event_latencies()): what the
+  /// latency command measures. Off, a session of any length keeps only the newest frame's.
+  bool keep_latencies = false;
   /// The take's clips, kept current as it goes (may be null; cut from the recording): told, on the
   /// segmenter thread, the segments the stream has closed whenever a refined or retracted event
   /// changes them, and at the end the whole take's segmentation.
@@ -78,9 +81,11 @@ class LiveSession {
   /// joins the thread. Idempotent.
   void finish();
 
-  /// After finish(): per-frame latency (handover to processed), seconds, in processing order.
+  /// After finish(), with SessionOptions::keep_latencies: per-frame latency (handover to
+  /// processed), seconds, in processing order.
   [[nodiscard]] const std::vector<double>& frame_latencies() const { return frame_latencies_; }
-  /// After finish(): latency of each event (capture of the causing frame to publication), seconds.
+  /// After finish(), with SessionOptions::keep_latencies: latency of each event (capture of the
+  /// causing frame to publication), seconds.
   [[nodiscard]] const std::vector<double>& event_latencies() const { return event_latencies_; }
   /// After finish(): the whole take's segmentation.
   [[nodiscard]] std::vector<Interval> segments() const { return segmenter_.segments(); }
@@ -111,12 +116,14 @@ class LiveSession {
   std::atomic<bool> producer_done_{false};
   std::atomic<std::uint64_t> wake_{0};  // bumped per frame and at finish; the consumer waits on it
   std::thread thread_;
-  std::vector<double> frame_latencies_;
+  std::vector<double> frame_latencies_;  // SessionOptions::keep_latencies
+  double last_latency_ = -1;              // the newest frame's, for the observer; -1: none yet
   std::vector<double> recorded_;  // SessionOptions::record: frames x channels, row by row
   std::vector<double> event_latencies_;
   std::uint64_t dropped_reported_ = 0;
   sinks::FrameTelemetry telemetry_;  // reused: sampling a frame allocates nothing
-  double first_handover_ = 0, last_handover_ = 0, last_processed_ = 0;  // segmenter thread
+  // Written by the segmenter thread, read by stats() on any: atomic, as the counters are.
+  std::atomic<double> first_handover_{0}, last_handover_{0}, last_processed_{0};
   std::atomic<std::uint64_t> processed_{0};
   std::atomic<std::uint64_t> repaired_{0};
   std::atomic<std::uint64_t> published_{0};
