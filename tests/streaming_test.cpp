@@ -289,6 +289,34 @@ TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheC
   }
 }
 
+// Refinements on a worker thread (the live runtime's) end in the events of refinements run at
+// their due frame. With a 2 s refinement delay, the superseded peaks of the test above are
+// superseded while their refinement is still under way: erased with a job running.
+TEST(StreamingRecurrence, RefinementsOnAWorkerThreadEndInTheSameEvents) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
+  StreamParams params;
+  params.segmenter.recurrence.before = 600;
+  params.segmenter.coarse.min_segment = 300;
+  params.segmenter.recurrence.path_exclusion = 0;
+  params.segmenter.recurrence.confirmation = 60;
+  params.refine_delay = 240;
+  StreamingSegmenter inline_segmenter(skeleton, params);
+  const std::vector<BoundaryEvent> events = stream_take(skeleton, motion, inline_segmenter);
+  params.async_refinement = true;
+  StreamingSegmenter threaded(skeleton, params);
+  const std::vector<BoundaryEvent> threaded_events = stream_take(skeleton, motion, threaded);
+  EXPECT_EQ(threaded.refinements_started(), inline_segmenter.refinements_started());
+  EXPECT_GT(threaded.refinements_started(), threaded.refinements_decided());  // some abandoned
+  ASSERT_EQ(threaded_events.size(), events.size());
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    EXPECT_EQ(threaded_events[k].type, events[k].type) << k;
+    EXPECT_EQ(threaded_events[k].id, events[k].id) << k;
+    EXPECT_EQ(threaded_events[k].frame, events[k].frame) << k;
+    EXPECT_EQ(threaded_events[k].emitted_at, events[k].emitted_at) << k;
+  }
+}
+
 // Offline verifies each boundary on the frames its refinement modelled, bounded by the next
 // change's pending region. The stream can refine a boundary before that change is found, on a
 // right side that reaches into it: a verification that fails there is decided again once that
