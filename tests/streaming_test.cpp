@@ -388,39 +388,43 @@ TEST_P(StreamingScoreDetector, DecidesTheOfflineCandidates) {
   EXPECT_EQ(decided, offline);
 }
 
-// A session far longer than the history (a take played sixteen times over, with a 40 s history):
-// the changes tracked stay within what the history holds, and every boundary the events left
-// standing is still in the segmentation at the end, those that left the history included.
+// A session far longer than the history (a take played sixteen times over, with a 40 s history),
+// for each streaming detector: the changes tracked stay within what the history holds, and every
+// boundary the events left standing is still in the segmentation at the end, those that left the
+// history included.
 TEST(Streaming, ALongSessionTracksOnlyTheChangesItsHistoryHoldsAndLosesNoBoundary) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const LoadedTake take = read_shared_take({"13", "13_30"});
-  StreamParams params;
-  params.history = 4800;
-  StreamingSegmenter segmenter(take.skeleton, params);
-  const int loops = 16;
-  std::map<int, int> standing;  // id -> frame, as the events say
-  int most_held = 0, frame = 0;
-  const auto follow = [&](const std::vector<BoundaryEvent>& events) {
-    for (const BoundaryEvent& e : events) {
-      if (e.type == EventType::refined) standing[e.id] = e.frame;
-      if (e.type == EventType::retracted) standing.erase(e.id);
+  for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
+    StreamParams params;
+    params.segmenter.method = method;
+    params.history = 4800;
+    StreamingSegmenter segmenter(take.skeleton, params);
+    const int loops = 16;
+    std::map<int, int> standing;  // id -> frame, as the events say
+    int most_held = 0, frame = 0;
+    const auto follow = [&](const std::vector<BoundaryEvent>& events) {
+      for (const BoundaryEvent& e : events) {
+        if (e.type == EventType::refined) standing[e.id] = e.frame;
+        if (e.type == EventType::retracted) standing.erase(e.id);
+      }
+    };
+    for (int loop = 0; loop < loops; ++loop) {
+      for (int t = 0; t < take.motion.frames(); ++t, ++frame) {
+        follow(segmenter.push({take.motion.channels.row(t).data(), frame, frame / kCmuFps}));
+        most_held = std::max(most_held, segmenter.changes_held());
+      }
     }
-  };
-  for (int loop = 0; loop < loops; ++loop) {
-    for (int t = 0; t < take.motion.frames(); ++t, ++frame) {
-      follow(segmenter.push({take.motion.channels.row(t).data(), frame, frame / kCmuFps}));
-      most_held = std::max(most_held, segmenter.changes_held());
-    }
+    follow(segmenter.finish());
+    std::vector<int> expected;
+    for (const auto& [id, at] : standing) expected.push_back(at);
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(boundaries_from_segments(segmenter.segments()), expected) << to_string(method);
+    // More boundaries than the history can hold, so that holding them all would fail the bound.
+    const int bound = params.history / params.segmenter.coarse.min_segment + 4;
+    EXPECT_GT(static_cast<int>(expected.size()), 2 * bound) << to_string(method);
+    EXPECT_LE(most_held, bound) << to_string(method);
   }
-  follow(segmenter.finish());
-  std::vector<int> expected;
-  for (const auto& [id, at] : standing) expected.push_back(at);
-  std::sort(expected.begin(), expected.end());
-  EXPECT_EQ(boundaries_from_segments(segmenter.segments()), expected);
-  // More boundaries than the history can hold, so that holding them all would fail the bound.
-  const int bound = params.history / params.segmenter.coarse.min_segment + 4;
-  EXPECT_GT(static_cast<int>(expected.size()), 2 * bound);
-  EXPECT_LE(most_held, bound);
 }
 
 TEST(Streaming, MethodsWithoutAStreamingFormAreRefused) {
