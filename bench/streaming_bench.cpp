@@ -53,6 +53,37 @@ void bm_stream_take(benchmark::State& state, const Take* take, mocapseg::Method 
   state.counters["streams/core@120"] = 1e9 / mean_ns / mocapseg::kCmuFps;
 }
 
+// A session far longer than the history: the take played 64 times over (22 minutes) through one segmenter
+// with a 40 s history, as Streaming.ALongSessionTracksOnlyTheChangesItsHistoryHoldsAndLosesNoBoundary
+// plays it. Reports the mean ns per frame of the second pass (the first has the detector's
+// windows filling, with no score to compute) and of the last: a session of any length should
+// cost the same per frame (the changes tracked stay bounded).
+void bm_long_session(benchmark::State& state, const Take* take) {
+  mocapseg::StreamParams params;
+  params.history = 4800;
+  const int frames = take->motion.frames();
+  const int passes = 64;
+  std::vector<double> pass_ns(passes, 0.0);
+  for (auto _ : state) {
+    mocapseg::StreamingSegmenter segmenter(take->skeleton, params);
+    int frame = 0;
+    for (int pass = 0; pass < passes; ++pass) {
+      const auto start = std::chrono::steady_clock::now();
+      for (int t = 0; t < frames; ++t, ++frame)
+        benchmark::DoNotOptimize(
+            segmenter.push({take->motion.channels.row(t).data(), frame, frame / mocapseg::kCmuFps})
+                .data());
+      const auto stop = std::chrono::steady_clock::now();
+      pass_ns[static_cast<std::size_t>(pass)] +=
+          std::chrono::duration<double, std::nano>(stop - start).count() / frames;
+    }
+    benchmark::DoNotOptimize(segmenter.finish().data());
+  }
+  const auto iterations = static_cast<double>(state.iterations());
+  state.counters["second_pass_mean_ns"] = pass_ns[1] / iterations;
+  state.counters["last_pass_mean_ns"] = pass_ns.back() / iterations;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +105,11 @@ int main(int argc, char** argv) {
           &take, method)
           ->Unit(benchmark::kMillisecond)
           ->Iterations(3);
+  if (!takes.empty())
+    benchmark::RegisterBenchmark(("LongSession/recurrence/" + takes.front().name + "x64").c_str(),
+                                 bm_long_session, &takes.front())
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(3);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
