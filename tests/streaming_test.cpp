@@ -261,21 +261,25 @@ TEST(StreamingDefaults, EndWithTheOfflineSegmentation) {
   }
 }
 
-// The stream refines a recurrence peak once it is confirmed (1 s), before it is final (1.5 s): a
-// higher score in between supersedes it. With a 5 s window A and a 2.5 s minimum segment, 14_14's
-// arm circles end in such a ramp (a peak refined at 3595, a higher one at 3856): the stream
-// refines the first, retracts it when the second comes, and ends as offline whatever the
-// confirmation.
-TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheConfirmation) {
-  MOCAPSEG_REQUIRE_SHARED_DATA();
-  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
+/// With a 5 s window A and a 2.5 s minimum segment, 14_14's arm circles end in a ramp of the
+/// recurrence score: a peak (3595) and a higher one within the minimum segment after it (3856),
+/// which supersedes the first. With poses 0.2 s apart never one moment (the default until
+/// 2026-12-18): with the path exclusion there is none to supersede.
+StreamParams with_a_superseded_peak_on_14_14() {
   StreamParams params;
   params.segmenter.recurrence.before = 600;
   params.segmenter.coarse.min_segment = 300;
-  // With poses 0.2 s apart never one moment (the default until 2026-12-18), this 14_14 has a peak
-  // that a higher one within the minimum segment after it supersedes; with the path exclusion
-  // there is none to supersede.
   params.segmenter.recurrence.path_exclusion = 0;
+  return params;
+}
+
+// The stream refines a recurrence peak once it is confirmed (1 s), before it is final (1.5 s): a
+// higher score in between supersedes it (with_a_superseded_peak_on_14_14). The stream refines the
+// first, retracts it when the second comes, and ends as offline whatever the confirmation.
+TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheConfirmation) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
+  StreamParams params = with_a_superseded_peak_on_14_14();
   const Segmentation offline = segment_take(compute_features(skeleton, motion), params.segmenter);
   for (const int confirmation : {0, 60, 120}) {
     params.segmenter.recurrence.confirmation = confirmation;
@@ -290,15 +294,12 @@ TEST(StreamingRecurrence, ASupersededPeakIsRetractedAndTheEndDoesNotDependOnTheC
 }
 
 // Refinements on a worker thread (the live runtime's) end in the events of refinements run at
-// their due frame. With a 2 s refinement delay, the superseded peaks of the test above are
-// superseded while their refinement is still under way: erased with a job running.
+// their due frame. With a 2 s refinement delay, the peak with_a_superseded_peak_on_14_14 makes is
+// superseded while its refinement is still under way: erased with a job running.
 TEST(StreamingRecurrence, RefinementsOnAWorkerThreadEndInTheSameEvents) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const auto [skeleton, motion] = read_shared_take(testing::kSharedTakes[1]);  // 14_14
-  StreamParams params;
-  params.segmenter.recurrence.before = 600;
-  params.segmenter.coarse.min_segment = 300;
-  params.segmenter.recurrence.path_exclusion = 0;
+  StreamParams params = with_a_superseded_peak_on_14_14();
   params.segmenter.recurrence.confirmation = 60;
   params.refine_delay = 240;
   StreamingSegmenter inline_segmenter(skeleton, params);
