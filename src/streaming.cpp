@@ -180,7 +180,7 @@ StreamingSegmenter::StreamingSegmenter(const Skeleton* skeleton, const StreamPar
   // plus the few not yet decided (changes_held()).
   const int spacing = std::max(1, params_.segmenter.coarse.min_segment);
   changes_.reserve(static_cast<std::size_t>(params_.history / spacing + 16));
-  retired_boundaries_.reserve(1024);  // then grows by doubling: 4 bytes a boundary, never per frame
+  retired_boundaries_.reserve(1024);  // then doubles as changes come (new_change): 4 bytes each
   abandoned_jobs_.reserve(4);
 }
 
@@ -302,6 +302,8 @@ void StreamingSegmenter::add_candidate(const Candidate& candidate, bool from_ang
     // Online counterpart of the minimum segment: a cut this close to a known change, or to the
     // take's start, would leave a segment too short to keep (offline merges it away).
     if (candidate.frame < min_segment) return;
+    if (!retired_boundaries_.empty() && candidate.frame - retired_boundaries_.back() < min_segment)
+      return;
     for (const Change& c : changes_) {
       const int at = c.position();
       if (std::abs(at - candidate.frame) < min_segment) return;
@@ -381,6 +383,10 @@ void StreamingSegmenter::add_peak(const ScorePeakPicker::Update& update) {
 }
 
 StreamingSegmenter::Change StreamingSegmenter::new_change() {
+  // A new change comes with an event, where allocating is allowed: the retired boundaries grow
+  // here, so that retiring (on any frame) never does.
+  if (retired_boundaries_.capacity() < retired_boundaries_.size() + changes_.size() + 1)
+    retired_boundaries_.reserve(2 * retired_boundaries_.capacity());
   Change change;
   change.id = next_id_++;
   change.left_floor = next_left_floor_;
@@ -543,8 +549,10 @@ void StreamingSegmenter::retire_past_history() {
   const int oldest = static_cast<int>(angle_history_.first_absolute());
   std::size_t retired = 0;
   // In frame order: the first ones leave the history first. An unverified or refining change
-  // is not final yet, nor is any after it.
-  while (retired < changes_.size()) {
+  // is not final yet, nor is any after it. The two newest stay whatever their age: a new
+  // candidate re-separates the pending region of the one before it from the one before that
+  // (separate_newest), which must still be a change for that.
+  while (retired + 2 < changes_.size()) {
     const Change& c = changes_[retired];
     if (!c.refined || c.unverified || c.job.valid() || c.pending.frames.end >= oldest) break;
     retired_boundaries_.push_back(c.frame);

@@ -8,8 +8,10 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <tuple>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "data_paths.hpp"
 #include "synthetic_features.hpp"
@@ -425,6 +427,38 @@ TEST(Streaming, ALongSessionTracksOnlyTheChangesItsHistoryHoldsAndLosesNoBoundar
     const int bound = params.history / params.segmenter.coarse.min_segment + 4;
     EXPECT_GT(static_cast<int>(expected.size()), 2 * bound) << to_string(method);
     EXPECT_LE(most_held, bound) << to_string(method);
+  }
+}
+
+// Retiring what left the history changes no decision: the same long session with a history that
+// holds all of it (nothing retired) emits the same events while it runs, frame for frame, for
+// each detector. (The end-of-take verification differs by design: it re-verifies the frames held.)
+TEST(Streaming, ALongSessionDecidesAsIfItsHistoryHeldEverything) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const LoadedTake take = read_shared_take({"13", "13_30"});
+  const int loops = 16;
+  using EventKey = std::tuple<int, int, int, int, int, int>;
+  const auto events_while_running = [&](const StreamParams& params) {
+    StreamingSegmenter segmenter(take.skeleton, params);
+    std::vector<EventKey> keys;
+    int frame = 0;
+    for (int loop = 0; loop < loops; ++loop)
+      for (int t = 0; t < take.motion.frames(); ++t, ++frame)
+        for (const BoundaryEvent& e :
+             segmenter.push({take.motion.channels.row(t).data(), frame, frame / kCmuFps}))
+          keys.emplace_back(static_cast<int>(e.type), e.id, e.frame, e.emitted_at, e.pending.start,
+                            e.pending.end);
+    return keys;
+  };
+  for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
+    StreamParams bounded;
+    bounded.segmenter.method = method;
+    bounded.history = 4800;
+    StreamParams whole = bounded;
+    whole.history = loops * take.motion.frames();
+    const std::vector<EventKey> retiring = events_while_running(bounded);
+    EXPECT_GT(retiring.size(), 100u) << to_string(method);
+    EXPECT_EQ(retiring, events_while_running(whole)) << to_string(method);
   }
 }
 

@@ -94,7 +94,8 @@ struct SourceOptions {
 
   void add_to(CLI::App& c) {
     add_take_files(c, take);
-    c.add_option("--speed", speed, "times real time, 0.25 .. 16, or 'max'")->capture_default_str();
+    c.add_option("--speed", speed, "times real time, " + replay::speed_range() + ", or 'max'")
+        ->capture_default_str();
     c.add_flag("--loop", loop, "start again at --from after --to, until interrupted");
     c.add_option("--from", from, "first frame, 0-based")->check(CLI::NonNegativeNumber);
     c.add_option("--to", to, "last frame, inclusive (-1 = the last)");
@@ -109,7 +110,8 @@ struct SourceOptions {
     if (error != std::errc() || last != end ||
         !(factor >= replay::kMinSpeed && factor <= replay::kMaxSpeed))
       throw CLI::ValidationError(
-          "--speed", "expected times real time, 0.25 .. 16, or 'max', got '" + speed + "'");
+          "--speed",
+          "expected times real time, " + replay::speed_range() + ", or 'max', got '" + speed + "'");
     return factor;
   }
 

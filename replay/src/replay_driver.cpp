@@ -27,8 +27,8 @@ ReplayOptions checked(ReplayOptions options, const Skeleton& skeleton, const Mot
     throw std::invalid_argument("replay: fps must be positive, got " + std::to_string(options.fps));
   if (options.speed != 0 && !(options.speed >= kMinSpeed && options.speed <= kMaxSpeed)) {
     std::ostringstream message;
-    message << "replay: speed must be 0 (as fast as possible) or " << kMinSpeed << " .. "
-            << kMaxSpeed << ", got " << options.speed;
+    message << "replay: speed must be 0 (as fast as possible) or " << speed_range() << ", got "
+            << options.speed;
     throw std::invalid_argument(message.str());
   }
   if (options.to == -1) options.to = motion.frames() - 1;
@@ -70,6 +70,12 @@ RecordedTake read_acclaim_take(const TakeFiles& files) {
 }
 
 }  // namespace
+
+std::string speed_range() {
+  std::ostringstream range;
+  range << kMinSpeed << " .. " << kMaxSpeed;
+  return range.str();
+}
 
 RecordedTake read_take(const TakeFiles& files) {
   RecordedTake take = files.bvh.empty() ? read_acclaim_take(files) : read_bvh_take(files);

@@ -52,6 +52,8 @@ struct RecordedTake {
 /// The paced speeds a replay takes, times real time (0 besides: unpaced).
 inline constexpr double kMinSpeed = 0.25;
 inline constexpr double kMaxSpeed = 16;
+/// That range as messages and help texts say it: "0.25 .. 16".
+[[nodiscard]] std::string speed_range();
 
 struct ReplayOptions {
   double speed = 1.0;  ///< times real time, kMinSpeed .. kMaxSpeed; 0 = as fast as possible, unpaced
