@@ -44,8 +44,8 @@ struct VerifyParams {
   /// motion before it did not hold. A unit-free test of each boundary on its own, before the GMM
   /// merge; 0 disables it. 1.5 lies midway between 1 (the new motion recurs as well as the old
   /// one does in itself: no change) and the detector's own threshold, 2; on the labelled takes any
-  /// value from 1.1 to 2.0 keeps and drops the same boundaries with the default detector (with
-  /// the paper's, 2.0 also drops one of 14_14's false cuts; README).
+  /// value from 1.1 to 1.95 keeps and drops the same boundaries with the default detector (at
+  /// 2.0 86_01 loses one; with the paper's, 2.0 also drops one of 14_14's false cuts; README).
   double min_novelty = 1.5;
 };
 
