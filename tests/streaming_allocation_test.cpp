@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
+#include <random>
 
 #include "data_paths.hpp"
 #include "mocapseg/streaming.hpp"
@@ -64,6 +66,47 @@ TEST_P(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
   }
   EXPECT_GT(quiet_frames, 3000);
   EXPECT_EQ(allocations_in_quiet_frames, 0);
+}
+
+// A session long enough to retire more boundaries than the list of retired ones first holds
+// (1024): it grows on the frames that make a change, never on a quiet one. Two postures
+// alternate every 4 s, far beyond the 10 s history, for 1,100 changes (about 73 minutes).
+TEST(StreamingAllocationLongSession, RetiringMoreBoundariesThanFirstReservedAllocatesOnlyOnEvents) {
+  const long counted = g_allocations.load();
+  int* volatile probe = new int(1);
+  delete probe;
+  ASSERT_EQ(g_allocations.load(), counted + 1);
+  StreamParams params;
+  params.history = 1200;
+  StreamingSegmenter segmenter(params);
+  const int behaviour = 480, changes = 1100, warm_up = 1200;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  FeatureRow angles, distances;
+  long quiet_frames = 0, allocations_in_quiet_frames = 0;
+  int announced = 0;
+  for (int t = 0; t < behaviour * (changes + 1); ++t) {
+    const double posture = (t / behaviour) % 2 == 0 ? 0.0 : 1.0;
+    for (int d = 0; d < kFeatureDims; ++d) {
+      // The two postures differ in every dimension, and each moves through a cycle of 1 s.
+      const double cycle = 0.3 * std::sin(2 * 3.14159265358979 * (t / 120.0 + d / 24.0));
+      angles[d] = posture + cycle + noise(rng);
+      distances[d] = 0.5 * (1.0 - posture + cycle) + noise(rng);
+    }
+    const long before = g_allocations.load();
+    const int started = segmenter.refinements_started();
+    const int decided = segmenter.refinements_decided();
+    const auto& events = segmenter.push_features(angles, distances, t / kCmuFps);
+    for (const BoundaryEvent& e : events) announced += e.type == EventType::provisional;
+    const bool eventful = !events.empty() || segmenter.refinements_started() != started ||
+                          segmenter.refinements_decided() != decided;
+    const long allocated = g_allocations.load() - before;
+    if (t < warm_up || eventful) continue;
+    ++quiet_frames;
+    allocations_in_quiet_frames += allocated;
+  }
+  EXPECT_GT(announced, 1024 + 16);
+  EXPECT_EQ(allocations_in_quiet_frames, 0) << quiet_frames << " quiet frames";
 }
 
 }  // namespace
