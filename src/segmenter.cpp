@@ -147,7 +147,7 @@ Segmentation segment_by_stream(const TakeFeatures& features, const SegmenterPara
                                 "regions: --method paper-whole-take");
   StreamParams stream;
   stream.segmenter = params;
-  stream.history = std::max(features.frames(), 1);
+  stream.history = std::max(features.frames(), minimum_history(stream));
   StreamingSegmenter segmenter(stream);
   for (int t = 0; t < features.frames(); ++t)
     (void)segmenter.push_features(features.angles.row(t), features.distances.row(t), 0.0);

@@ -110,8 +110,8 @@ std::optional<Candidate> StreamingSegmenter::FeatureChannel::finish() {
 
 namespace {
 
-/// The parameters checked for a stream, with S and L resolved (0: a minimum segment).
-StreamParams streamable(StreamParams params) {
+/// Throws std::invalid_argument for settings a stream cannot run.
+void check_streamable(const StreamParams& params) {
   const Method method = params.segmenter.method;
   if (method == Method::pca || method == Method::ppca)
     throw std::invalid_argument("streaming: method '" + to_string(method) +
@@ -134,9 +134,55 @@ StreamParams streamable(StreamParams params) {
     throw std::invalid_argument("streaming: the paper's detector re-solves its PPCA every "
                                 "resolve_every frames (--resolve-every), which must be at least "
                                 "1, got " + std::to_string(params.segmenter.ccf.resolve_every));
+}
+
+/// S and L resolved (0: a minimum segment).
+StreamParams with_resolved_sides(StreamParams params) {
   for (int* frames : {&params.stable_frames, &params.min_side})
     if (*frames == 0) *frames = params.segmenter.coarse.min_segment;
   return params;
+}
+
+/// Where a detector's changes lie and when they are settled, in frames.
+struct ChangeReach {
+  int widest_pending = 0;  ///< the widest pending region
+  int settled_after = 0;   ///< from a pending region's first frame to its change being settled
+};
+
+ChangeReach change_reach(const StreamParams& resolved) {
+  const SegmenterParams& s = resolved.segmenter;
+  if (s.method == Method::paper) {
+    const int window = 2 * s.coarse.min_segment;  // assumed: the windows have no fixed width
+    return {window, window + OnlineGaussianSmoother(s.ccf.sigma).delay() + resolved.stable_frames};
+  }
+  // A peak is found `look_ahead` frames after its frame and confirmed `confirmation()` frames
+  // after it; a higher value up to delay() frames later supersedes it with a new peak, which
+  // is confirmed as long after its own frame.
+  const ScorePeakPicker picker = score_peak_picker(s);
+  const int look_ahead =
+      s.method == Method::recurrence ? s.recurrence.after : s.divergence.window - 1;
+  return {picker.reach_before() + picker.reach_after() + 1,
+          picker.reach_before() + look_ahead + picker.delay() + picker.confirmation()};
+}
+
+/// minimum_history of parameters whose sides are resolved.
+int required_history(const StreamParams& resolved) {
+  const ChangeReach reach = change_reach(resolved);
+  return reach.widest_pending + 2 * resolved.segmenter.refine.context + reach.settled_after +
+         resolved.refine_delay;
+}
+
+/// The parameters checked for a stream, with S and L resolved.
+StreamParams streamable(const StreamParams& params) {
+  check_streamable(params);
+  StreamParams resolved = with_resolved_sides(params);
+  const int required = required_history(resolved);
+  if (resolved.history < required)
+    throw std::invalid_argument(
+        "streaming: a history of " + std::to_string(resolved.history) +
+        " frames (--history) cannot hold what refining a boundary models at these settings: it "
+        "needs at least " + std::to_string(required) + " frames");
+  return resolved;
 }
 
 bool uses_score_peaks(const StreamParams& params) {
@@ -150,6 +196,11 @@ bool needs_recurrence_score(const StreamParams& params) {
 }
 
 }  // namespace
+
+int minimum_history(const StreamParams& params) {
+  check_streamable(params);
+  return required_history(with_resolved_sides(params));
+}
 
 StreamingSegmenter::StreamingSegmenter(const Skeleton& skeleton, const StreamParams& params)
     : StreamingSegmenter(&skeleton, params) {}

@@ -16,6 +16,7 @@
 #include "data_paths.hpp"
 #include "mocapseg/acclaim.hpp"
 #include "mocapseg/evaluation.hpp"
+#include "mocapseg/streaming.hpp"
 
 namespace mocapseg {
 namespace {
@@ -465,6 +466,23 @@ TEST(Cli, ReplayRefusesBadSpeedsAndAddressesNamingTheFlag) {
   // Not an address of this machine: it cannot be bound.
   expect_refused("--speed max --serve 10.255.255.1:80", {"--serve", "10.255.255.1:80"});
   expect_refused("--speed max --view 10.255.255.1:80", {"--view", "10.255.255.1:80"});
+}
+
+// A history too short for a refinement's neighbourhood is refused before any frame, naming the
+// flag and the minimum at the take's rate; the minimum itself runs.
+TEST(Cli, AStreamRefusesAHistoryShorterThanARefinementModels) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string take = take_args(testing::data_path("cmu/13_30.amc"));
+  const std::string minimum = std::to_string(minimum_history(StreamParams{}));
+  for (const std::string command : {"stream", "replay --quiet --speed max"}) {
+    const CliRun refused = run_cli(command + " " + take + " --history 1000");
+    EXPECT_NE(refused.exit_code, 0) << command << ": " << refused.output;
+    for (const std::string& text : {std::string("--history"), "at least " + minimum + " frames"})
+      EXPECT_NE(refused.output.find(text), std::string::npos) << command << ": " << refused.output;
+  }
+  const CliRun accepted = run_cli("stream " + take + " --history " + minimum);
+  EXPECT_EQ(accepted.exit_code, 0) << accepted.output.substr(0, 400);
+  EXPECT_NE(accepted.output.find("\"history\":" + minimum), std::string::npos);  // recorded
 }
 
 TEST(Cli, UnknownOptionValueIsRejected) {

@@ -93,11 +93,12 @@ TEST_P(StreamingAllocation, FramesWithoutEventsAllocateNothingAfterWarmUp) {
 
 // A session long enough to retire more boundaries than the list of retired ones first holds
 // (1024): it grows on the frames that make a change, never on a quiet one. Two postures
-// alternate every 4 s, far beyond the 10 s history, for 1,100 changes (about 73 minutes).
+// alternate every 4 s, far beyond the shortest history (11 s), for 1,100 changes (about 73
+// minutes).
 TEST(StreamingAllocationLongSession, RetiringMoreBoundariesThanFirstReservedAllocatesOnlyOnEvents) {
   ASSERT_NO_FATAL_FAILURE(expect_the_counter_counts());
   StreamParams params;
-  params.history = 1200;
+  params.history = minimum_history(params);
   StreamingSegmenter segmenter(params);
   const int behaviour = 480, changes = 1100, warm_up = 1200;
   std::mt19937_64 rng(11);

@@ -8,6 +8,8 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -430,35 +432,73 @@ TEST(Streaming, ALongSessionTracksOnlyTheChangesItsHistoryHoldsAndLosesNoBoundar
   }
 }
 
-// Retiring what left the history changes no decision: the same long session with a history that
-// holds all of it (nothing retired) emits the same events while it runs, frame for frame, for
-// each detector. (The end-of-take verification differs by design: it re-verifies the frames held.)
-TEST(Streaming, ALongSessionDecidesAsIfItsHistoryHeldEverything) {
+// The shortest history a segmenter accepts holds everything its decisions read, and retiring
+// what left it changes none: the three takes' features played twice in a row (3 min 15 s, about
+// 30 boundaries) with minimum_history's 11 s emit the same events while they run, frame for
+// frame, as with a history that holds the whole session, for each detector. (The end-of-take
+// verification differs by design: it re-verifies the frames held.)
+TEST(Streaming, ASessionWithTheShortestHistoryDecidesAsIfItsHistoryHeldEverything) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  const LoadedTake take = read_shared_take({"13", "13_30"});
-  const int loops = 16;
+  std::vector<TakeFeatures> takes;
+  for (const auto& take : testing::kSharedTakes) {
+    const LoadedTake loaded = read_shared_take(take);
+    takes.push_back(compute_features(loaded.skeleton, loaded.motion));
+  }
+  const int loops = 2;
   using EventKey = std::tuple<int, int, int, int, int, int>;
+  int session_frames = 0;
   const auto events_while_running = [&](const StreamParams& params) {
-    StreamingSegmenter segmenter(take.skeleton, params);
+    StreamingSegmenter segmenter(params);
     std::vector<EventKey> keys;
     int frame = 0;
     for (int loop = 0; loop < loops; ++loop)
-      for (int t = 0; t < take.motion.frames(); ++t, ++frame)
-        for (const BoundaryEvent& e :
-             segmenter.push({take.motion.channels.row(t).data(), frame, frame / kCmuFps}))
-          keys.emplace_back(static_cast<int>(e.type), e.id, e.frame, e.emitted_at, e.pending.start,
-                            e.pending.end);
+      for (const TakeFeatures& f : takes)
+        for (int t = 0; t < f.frames(); ++t, ++frame)
+          for (const BoundaryEvent& e :
+               segmenter.push_features(f.angles.row(t), f.distances.row(t), frame / kCmuFps))
+            keys.emplace_back(static_cast<int>(e.type), e.id, e.frame, e.emitted_at,
+                              e.pending.start, e.pending.end);
+    session_frames = frame;
     return keys;
   };
   for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
-    StreamParams bounded;
-    bounded.segmenter.method = method;
-    bounded.history = 4800;
-    StreamParams whole = bounded;
-    whole.history = loops * take.motion.frames();
-    const std::vector<EventKey> retiring = events_while_running(bounded);
-    EXPECT_GT(retiring.size(), 100u) << to_string(method);
+    StreamParams shortest;
+    shortest.segmenter.method = method;
+    shortest.history = minimum_history(shortest);
+    const std::vector<EventKey> retiring = events_while_running(shortest);
+    ASSERT_GT(session_frames, 12 * shortest.history);  // most decisions long left the history
+    EXPECT_GT(retiring.size(), 90u) << to_string(method);
+    StreamParams whole = shortest;
+    whole.history = session_frames;
     EXPECT_EQ(retiring, events_while_running(whole)) << to_string(method);
+  }
+}
+
+// A history shorter than refining a boundary models is refused, naming the flag and the
+// minimum, for each detector; the minimum grows with what refinement models and is counted in
+// frames at the stream's rate.
+TEST(Streaming, AHistoryShorterThanARefinementModelsIsRefused) {
+  for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
+    StreamParams params;
+    params.segmenter.method = method;
+    const int minimum = minimum_history(params);
+    params.history = minimum;
+    EXPECT_NO_THROW(StreamingSegmenter{params}) << to_string(method);
+    params.history = minimum - 1;
+    try {
+      StreamingSegmenter refused(params);
+      ADD_FAILURE() << to_string(method) << ": a history of " << params.history << " accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("--history"), std::string::npos) << message;
+      EXPECT_NE(message.find("at least " + std::to_string(minimum) + " frames"), std::string::npos)
+          << message;
+    }
+    StreamParams wider = params;
+    wider.segmenter.refine.context += 100;
+    EXPECT_EQ(minimum_history(wider), minimum + 200) << to_string(method);  // both sides
+    const int at_60 = minimum_history(at_frame_rate(params, 60.0));
+    EXPECT_NEAR(at_60, minimum / 2, 4) << to_string(method);
   }
 }
 
@@ -476,23 +516,25 @@ TEST(Streaming, MethodsWithoutAStreamingFormAreRefused) {
 TEST(Streaming, AFeatureFedSegmenterRefusesFramesAndATakeLongerThanItsHistory) {
   StreamParams params;
   params.segmenter.method = Method::paper;
-  params.history = 256;
-  const TakeFeatures f = synthetic(300, [](int t, int) { return t < 150 ? 0.0 : 1.0; },
+  params.history = minimum_history(params);
+  const int held_frames = params.history;
+  const TakeFeatures f = synthetic(held_frames + 1, [](int t, int) { return t < 700 ? 0.0 : 1.0; },
                                    [](int, int) { return 0.3; });
   StreamingSegmenter fits_history(params), longer_than_history(params);
   const std::vector<double> channels(6, 0.0);
   EXPECT_THROW((void)fits_history.push({channels.data(), 0, 0.0}), std::logic_error);
-  for (int t = 0; t < 256; ++t) {
+  for (int t = 0; t < held_frames; ++t) {
     (void)fits_history.push_features(f.angles.row(t), f.distances.row(t), t / 120.0);
     (void)longer_than_history.push_features(f.angles.row(t), f.distances.row(t), t / 120.0);
   }
   EXPECT_THROW((void)fits_history.segmentation(), std::logic_error);  // before finish()
   (void)fits_history.finish();
   const Segmentation held = fits_history.segmentation();
-  EXPECT_EQ(held.frames, 256);
-  EXPECT_EQ(held.angle_ccf.normalised.size(), 256);
+  EXPECT_EQ(held.frames, held_frames);
+  EXPECT_EQ(held.angle_ccf.normalised.size(), held_frames);
   EXPECT_EQ(held.regions.confidence.size(), held.regions.pending.size() + 1);
-  (void)longer_than_history.push_features(f.angles.row(256), f.distances.row(256), 256 / 120.0);
+  (void)longer_than_history.push_features(f.angles.row(held_frames), f.distances.row(held_frames),
+                                          held_frames / 120.0);
   (void)longer_than_history.finish();
   EXPECT_THROW((void)longer_than_history.segmentation(), std::logic_error);
 }

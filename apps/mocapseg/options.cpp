@@ -171,18 +171,21 @@ SegmenterParams SegmenterOptions::params() const {
 }
 
 void add_stream_options(CLI::App& command, StreamParams& stream) {
-    command.add_option("--history", stream.history, "frames of features kept for refinement")
-        ->check(CLI::Range(256, 1 << 24))->capture_default_str();
-    command.add_option("--stable-frames", stream.stable_frames,
-                  "S: frames without a new boundary before refining (0 = --min-segment)")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
-    command.add_option("--min-side", stream.min_side,
-                  "L: frames each side needs before refining, the right then again at "
-                  "--gmm-context (0 = --min-segment)")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
-    command.add_option("--refine-delay", stream.refine_delay,
-                  "frames from deciding a refinement to its event")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+  const std::string history_help =
+      "frames of features kept for refinement; at least what refining a boundary models (" +
+      std::to_string(minimum_history(StreamParams{})) + " with the defaults at 120 fps)";
+  command.add_option("--history", stream.history, history_help)
+      ->check(CLI::Range(1, 1 << 24))->capture_default_str();
+  command.add_option("--stable-frames", stream.stable_frames,
+                     "S: frames without a new boundary before refining (0 = --min-segment)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--min-side", stream.min_side,
+                     "L: frames each side needs before refining, the right then again at "
+                     "--gmm-context (0 = --min-segment)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  command.add_option("--refine-delay", stream.refine_delay,
+                     "frames from deciding a refinement to its event")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
 }
 
 std::string take_name(const std::string& motion_path) {

@@ -121,6 +121,8 @@ class ScorePeakPicker {
   /// Frames before its peak that a pending region reaches back at most. A peak is found at the
   /// frame being pushed, so no peak to come has a window starting before frames() - this.
   [[nodiscard]] int reach_before() const { return reach_before_; }
+  /// Frames after its peak that a pending region reaches at most.
+  [[nodiscard]] int reach_after() const { return max_half_width_; }
 
  private:
   [[nodiscard]] double at(int frame) const { return values_.at_absolute(static_cast<std::size_t>(frame)); }

@@ -59,6 +59,17 @@ struct StreamParams {
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);
 
+/// The shortest history (frames) with which every refinement models what it would with the
+/// whole session held; a segmenter refuses a shorter one. It is what one refinement models, the
+/// widest pending region and `--gmm-context` either side, plus how long after that right
+/// context a boundary can wait for its last refinement: until the next change is settled (found
+/// after its detector's look-ahead and reach back, confirmed, and not superseded within a
+/// minimum segment), and the refinement delay. The paper's cut windows span two extrema of its
+/// CCF and have no fixed width: they count as two minimum segments, and its cuts as settled S
+/// frames after the smoothing's delay. 1,360 frames (11.3 s) with the defaults. Throws
+/// std::invalid_argument as the segmenter does for settings without a streaming form.
+[[nodiscard]] int minimum_history(const StreamParams& params);
+
 /// at_frame_rate of the segmenter's parameters and of the streaming frame counts (S, L,
 /// refinement delay). `history` is a memory budget, kept in frames.
 [[nodiscard]] StreamParams at_frame_rate(StreamParams params, double fps);
