@@ -147,13 +147,15 @@ StreamParams with_resolved_sides(StreamParams params) {
 struct ChangeReach {
   int widest_pending = 0;  ///< the widest pending region
   int settled_after = 0;   ///< from a pending region's first frame to its change being settled
+  int settles_within = 0;  ///< from a change being found to its being settled
 };
 
 ChangeReach change_reach(const StreamParams& resolved) {
   const SegmenterParams& s = resolved.segmenter;
   if (s.method == Method::paper) {
     const int window = 2 * s.coarse.min_segment;  // assumed: the windows have no fixed width
-    return {window, window + OnlineGaussianSmoother(s.ccf.sigma).delay() + resolved.stable_frames};
+    const int found = window + OnlineGaussianSmoother(s.ccf.sigma).delay();
+    return {window, found + resolved.stable_frames, resolved.stable_frames};
   }
   // A peak is found `look_ahead` frames after its frame and confirmed `confirmation()` frames
   // after it; a higher value up to delay() frames later supersedes it with a new peak, which
@@ -161,15 +163,21 @@ ChangeReach change_reach(const StreamParams& resolved) {
   const ScorePeakPicker picker = score_peak_picker(s);
   const int look_ahead =
       s.method == Method::recurrence ? s.recurrence.after : s.divergence.window - 1;
+  const int settles_within = picker.delay() + picker.confirmation();
   return {picker.reach_before() + picker.reach_after() + 1,
-          picker.reach_before() + look_ahead + picker.delay() + picker.confirmation()};
+          picker.reach_before() + look_ahead + settles_within, settles_within};
 }
 
 /// minimum_history of parameters whose sides are resolved.
 int required_history(const StreamParams& resolved) {
   const ChangeReach reach = change_reach(resolved);
-  return reach.widest_pending + 2 * resolved.segmenter.refine.context + reach.settled_after +
-         resolved.refine_delay;
+  const int context = resolved.segmenter.refine.context;
+  // The last refinement comes once the right context has come and the next change, which can
+  // start within it, has settled; or, with L beyond that, at L frames of right side, and
+  // (should that refinement fail verification) once a next change found by then has settled.
+  const int waited =
+      std::max(context + reach.settled_after, resolved.min_side + reach.settles_within);
+  return reach.widest_pending + context + waited + resolved.refine_delay;
 }
 
 /// The parameters checked for a stream, with S and L resolved.
@@ -684,8 +692,9 @@ void StreamingSegmenter::refine(Change& change, int right_end) {
   const Interval pending = change.pending.frames;
   // Bounded neighbourhood: the GMM fits cost what `context` frames cost, however long a segment.
   const int context = params_.segmenter.refine.context;
-  const Interval span{std::max({confidence_start_before(index), oldest, pending.start - context}),
-                      std::min(right_end, pending.end + context)};
+  const int left_start = std::max(confidence_start_before(index), pending.start - context);
+  if (left_start < oldest) ++refinements_clipped_;
+  const Interval span{std::max(left_start, oldest), std::min(right_end, pending.end + context)};
   change.right_modelled = span.end;
   change.pending_modelled = pending;
   if (pending.start - span.start < 2 || span.end - pending.end < 2 || pending.empty()) {

@@ -385,15 +385,22 @@ TEST(LiveNetwork, ATriggeredTakesNameCannotReachOutsideTheOutputFolders) {
 
 // Stream parameters no take could start with are refused before listening, as without --trigger,
 // not at the first CaptureStart of the shoot.
-TEST(LiveNetwork, ATriggeredLiveRefusesStreamParametersBeforeListening) {
+// Stream parameters no take could begin with fail the command before it listens, with or
+// without take triggers (with them, the first take may begin long after the command started).
+TEST(LiveNetwork, ALiveRefusesStreamParametersBeforeListening) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
-  MvnLive mvn({"--trigger", "127.0.0.1:0", "--method", "pca", "--duration", "20"},
-              "net_trigger_pca");
-  EXPECT_FALSE(mvn.live.wait(15s));
-  EXPECT_EQ(mvn.live.exit_code(), 1) << mvn.live.err();
-  EXPECT_NE(mvn.live.err().find("'pca' has no streaming form"), std::string::npos)
-      << mvn.live.err();
-  EXPECT_EQ(mvn.live.err().find("take triggers on"), std::string::npos) << mvn.live.err();
+  const auto expect_refused = [](const std::vector<std::string>& flags, const std::string& name,
+                                 const std::string& reason, const std::string& not_before) {
+    Cli live(MvnLive::arguments(flags), name);  // no port to wait for: it must not listen
+    EXPECT_FALSE(live.wait(15s));
+    EXPECT_EQ(live.exit_code(), 1) << live.err();
+    EXPECT_NE(live.err().find(reason), std::string::npos) << live.err();
+    EXPECT_EQ(live.err().find(not_before), std::string::npos) << live.err();
+  };
+  expect_refused({"--trigger", "127.0.0.1:0", "--method", "pca", "--duration", "20"},
+                 "net_trigger_pca", "'pca' has no streaming form", "take triggers on");
+  expect_refused({"--history", "100", "--duration", "20"}, "net_short_history",
+                 "(--history) cannot hold", "listening for MVN");
 }
 
 /// The actor's ASF with a chain of 23 more bones off the head, 3 channels each: 131 channels,

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -446,7 +447,7 @@ TEST(Streaming, ASessionWithTheShortestHistoryDecidesAsIfItsHistoryHeldEverythin
   }
   const int loops = 2;
   using EventKey = std::tuple<int, int, int, int, int, int>;
-  int session_frames = 0;
+  int session_frames = 0, clipped = 0;
   const auto events_while_running = [&](const StreamParams& params) {
     StreamingSegmenter segmenter(params);
     std::vector<EventKey> keys;
@@ -459,6 +460,7 @@ TEST(Streaming, ASessionWithTheShortestHistoryDecidesAsIfItsHistoryHeldEverythin
             keys.emplace_back(static_cast<int>(e.type), e.id, e.frame, e.emitted_at,
                               e.pending.start, e.pending.end);
     session_frames = frame;
+    clipped = segmenter.refinements_clipped();
     return keys;
   };
   for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
@@ -468,10 +470,82 @@ TEST(Streaming, ASessionWithTheShortestHistoryDecidesAsIfItsHistoryHeldEverythin
     const std::vector<EventKey> retiring = events_while_running(shortest);
     ASSERT_GT(session_frames, 12 * shortest.history);  // most decisions long left the history
     EXPECT_GT(retiring.size(), 90u) << to_string(method);
+    EXPECT_EQ(clipped, 0) << to_string(method);
     StreamParams whole = shortest;
     whole.history = session_frames;
     EXPECT_EQ(retiring, events_while_running(whole)) << to_string(method);
   }
+}
+
+// Events while a stream of feature rows runs, and the refinements the history clipped.
+struct RunningEvents {
+  std::vector<std::tuple<int, int, int, int, int, int>> events;
+  int clipped = 0;
+};
+
+RunningEvents run_features(const TakeFeatures& f, const StreamParams& params) {
+  StreamingSegmenter segmenter(params);
+  RunningEvents run;
+  for (int t = 0; t < f.frames(); ++t)
+    for (const BoundaryEvent& e :
+         segmenter.push_features(f.angles.row(t), f.distances.row(t), t / kCmuFps))
+      run.events.emplace_back(static_cast<int>(e.type), e.id, e.frame, e.emitted_at,
+                              e.pending.start, e.pending.end);
+  run.clipped = segmenter.refinements_clipped();
+  return run;
+}
+
+// A boundary refined at L frames of right side (`--min-side`) waits for them: a longer L
+// lengthens the shortest history by as much, and 86_01 with L = 7.5 s decides at that minimum as
+// with the whole take held.
+TEST(Streaming, ALongerMinSideLengthensTheShortestHistory) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const LoadedTake take = read_shared_take(testing::kSharedTakes[2]);
+  const TakeFeatures f = compute_features(take.skeleton, take.motion);
+  StreamParams params;
+  params.min_side = 900;
+  const int minimum = minimum_history(params);
+  StreamParams longer = params;
+  longer.min_side = 1000;
+  EXPECT_EQ(minimum_history(longer), minimum + 100);
+  params.history = minimum;
+  const RunningEvents shortest = run_features(f, params);
+  params.history = f.frames();
+  const RunningEvents whole = run_features(f, params);
+  EXPECT_GT(shortest.events.size(), 10u);
+  EXPECT_EQ(shortest.events, whole.events);
+  EXPECT_EQ(shortest.clipped, 0);
+}
+
+// A change that waits longer than minimum_history allows for the next one to settle is counted:
+// after a step, a drift that accelerates for 12 s keeps the divergence score rising, so the
+// peak after the step keeps moving, and the step's boundary is revised only once it settles,
+// by when the history has dropped frames its neighbourhood holds (a 4 s context makes the step's
+// pending region reach past the peak's).
+TEST(Streaming, ARefinementOutwaitedByARisingScoreIsCountedAsClipped) {
+  const int frames = 4600, step = 1000, drift = 1100, drift_frames = 1500;
+  TakeFeatures f;
+  f.angles.resize(frames, kFeatureDims);
+  for (int t = 0; t < frames; ++t) {
+    const int u = std::clamp(t - drift, 0, drift_frames);
+    const double level = std::clamp((t - step) / 60.0, 0.0, 1.0) + 1e-6 * u * u;
+    const double cycle = t < step ? 0.3 : 0.05;
+    const double phase = 2 * std::numbers::pi * t;
+    for (int d = 0; d < kFeatureDims; ++d)
+      f.angles(t, d) = level * (1 + 0.1 * d) + cycle * std::sin(phase / 7.0 + d) +
+                       0.03 * std::sin(phase / 13.0 + 2 * d);
+  }
+  f.distances = f.angles;
+  StreamParams params;
+  params.segmenter.method = Method::divergence;
+  params.segmenter.refine.context = 480;
+  params.history = minimum_history(params);
+  const RunningEvents shortest = run_features(f, params);
+  params.history = frames;
+  const RunningEvents whole = run_features(f, params);
+  EXPECT_EQ(whole.clipped, 0);
+  EXPECT_GE(shortest.clipped, 1);
+  EXPECT_NE(shortest.events, whole.events);  // what the count warns of
 }
 
 // A history shorter than refining a boundary models is refused, naming the flag and the

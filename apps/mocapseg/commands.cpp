@@ -274,6 +274,8 @@ struct StreamCommand {
                                     segmenter_stream.segments(), 0, to_json(stream)})
                 << '\n';
     }
+    report_clipped_refinements(std::cerr, loaded.name, segmenter_stream.refinements_clipped(),
+                               stream.history);
     if (!clips.empty()) write_take_clips(clips, loaded, segmenter_stream.segments());
   }
 };

@@ -282,7 +282,12 @@ class Takes {
         clip_format_(std::move(clip_format)) {
     // A take trigger may begin the first take long after the command started: stream
     // parameters no take could begin with fail now, as they do without one.
-    (void)StreamingSegmenter(skeleton_, at_frame_rate(options_.stream, outputs_.fps));
+    check_stream_settings(options_.stream, outputs_.fps);
+  }
+
+  /// Throws std::invalid_argument for stream parameters no take at `fps` could begin with.
+  static void check_stream_settings(const StreamParams& stream, double fps) {
+    (void)StreamingSegmenter(at_frame_rate(stream, fps));
   }
   ~Takes() {
     try {
@@ -348,6 +353,8 @@ class Takes {
       std::cerr << "mocapseg: " << name_ << ": " << stats.frames_repaired
                 << " frames had non-finite values; each such value held the channel's last "
                    "finite one\n";
+    report_clipped_refinements(std::cerr, name_, stats.refinements_clipped,
+                               options_.stream.history);
   }
 
   void on_frame(const Frame& frame) noexcept {
@@ -618,8 +625,9 @@ struct LiveCommand {
   void run() {
     std::signal(SIGINT, on_interrupt);
     const Skeleton skeleton = read_asf(asf);
-    auto source = open(skeleton);
     stream.segmenter = segmenter.params();
+    Takes::check_stream_settings(stream, outputs.fps);  // before the source is opened
+    auto source = open(skeleton);
     EventSinks events(outputs);
     {
       Takes takes(source->skeleton(),

@@ -188,6 +188,15 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
 }
 
+void report_clipped_refinements(std::ostream& out, const std::string& name, std::uint64_t clipped,
+                                int history) {
+  if (clipped == 0) return;
+  out << "mocapseg: " << name << ": " << clipped << " refinement" << (clipped == 1 ? "" : "s")
+      << " modelled fewer frames than their neighbourhood holds: a change waited longer for the "
+         "next one to settle than the history (--history "
+      << history << ") reaches back; a longer history gives such boundaries their full context\n";
+}
+
 std::string take_name(const std::string& motion_path) {
   return std::filesystem::path(motion_path).stem().string();
 }

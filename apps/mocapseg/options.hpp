@@ -2,6 +2,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <ostream>
 #include <string>
 
 #include "mocapseg/replay/replay_driver.hpp"
@@ -52,5 +54,9 @@ class SegmenterOptions {
 
 /// Binds the streaming parameters (window, cadence, history, S, L, context).
 void add_stream_options(CLI::App& command, StreamParams& stream);
+/// Tells `out` (stderr) when the history clipped refinements of the take `name`
+/// (StreamingSegmenter::refinements_clipped), so that the user can raise --history.
+void report_clipped_refinements(std::ostream& out, const std::string& name, std::uint64_t clipped,
+                                int history);
 
 }  // namespace mocapseg::cli

@@ -59,14 +59,16 @@ struct StreamParams {
 
 [[nodiscard]] nlohmann::json to_json(const StreamParams& params);
 
-/// The shortest history (frames) with which every refinement models what it would with the
-/// whole session held; a segmenter refuses a shorter one. It is what one refinement models, the
-/// widest pending region and `--gmm-context` either side, plus how long after that right
-/// context a boundary can wait for its last refinement: until the next change is settled (found
-/// after its detector's look-ahead and reach back, confirmed, and not superseded within a
-/// minimum segment), and the refinement delay. The paper's cut windows span two extrema of its
+/// The shortest history (frames) a segmenter accepts: what refining one boundary models, the
+/// widest pending region and `--gmm-context` either side, plus how long after its pending region
+/// a boundary waits for its last refinement. That is L frames of right side (`min_side`), or
+/// the right context and then the next change, which can start within it, found (its
+/// detector's look-ahead and reach back), superseded at most once (the picker's final delay)
+/// and confirmed; then the refinement delay. The paper's cut windows span two extrema of its
 /// CCF and have no fixed width: they count as two minimum segments, and its cuts as settled S
-/// frames after the smoothing's delay. 1,360 frames (11.3 s) with the defaults. Throws
+/// frames after the smoothing's delay. A next change that takes longer to settle (a score that
+/// keeps rising, superseding peak after peak) can still outwait it: refinements_clipped()
+/// counts what that costs. 1,360 frames (11.3 s) with the defaults. Throws
 /// std::invalid_argument as the segmenter does for settings without a streaming form.
 [[nodiscard]] int minimum_history(const StreamParams& params);
 
@@ -146,6 +148,11 @@ class StreamingSegmenter {
   /// does this also runs the refinement; a revision that does not move its boundary emits no
   /// event).
   [[nodiscard]] int refinements_decided() const { return refinements_decided_; }
+  /// Refinements that modelled fewer frames on the left than their neighbourhood holds, because
+  /// the history no longer held them: the boundary may then lie elsewhere than with a longer
+  /// history. With minimum_history none do unless a change waits unusually long for the next
+  /// one to settle (a score that keeps rising for seconds); a stream reports a count above 0.
+  [[nodiscard]] int refinements_clipped() const { return refinements_clipped_; }
   /// Changes still tracked: provisional, being refined, or refined with their pending region in
   /// the history. A refined boundary whose pending region has left the history is final (nothing
   /// that can still come models its frames) and is kept as its frame alone, so in a session of
@@ -321,6 +328,7 @@ class StreamingSegmenter {
   int next_left_floor_ = 0;  // a retracted last change's bound, for the change that comes next
   int refinements_started_ = 0;
   int refinements_decided_ = 0;
+  int refinements_clipped_ = 0;
   double timestamp_ = 0;
 };
 

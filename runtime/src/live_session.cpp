@@ -78,7 +78,7 @@ Eigen::Map<const ChannelRows> LiveSession::recorded_frames() const {
 
 SessionStats LiveSession::stats() const {
   return {processed_.load(), ring_.dropped(), published_.load(), repaired_.load(),
-          first_handover_.load(std::memory_order_relaxed),
+          clipped_.load(), first_handover_.load(std::memory_order_relaxed),
           last_handover_.load(std::memory_order_relaxed),
           last_processed_.load(std::memory_order_relaxed)};
 }
@@ -105,6 +105,7 @@ void LiveSession::run() noexcept {
     }
     publish_dropped();
     const std::vector<BoundaryEvent>& last = segmenter_.finish();
+    clipped_.store(static_cast<std::uint64_t>(segmenter_.refinements_clipped()));
     write_take_files();
     publish(last);
     // The finished take's last frame and CCF values (finish() flushed the smoothing).
@@ -131,6 +132,8 @@ void LiveSession::process(const FrameSlot& slot) {
   processed_.fetch_add(1, std::memory_order_relaxed);
   repaired_.store(static_cast<std::uint64_t>(segmenter_.repaired_frames()),
                   std::memory_order_relaxed);
+  clipped_.store(static_cast<std::uint64_t>(segmenter_.refinements_clipped()),
+                 std::memory_order_relaxed);
   if (!events.empty()) {
     publish(events);
     // Only refined boundaries cut segments(): a provisional event changes none.

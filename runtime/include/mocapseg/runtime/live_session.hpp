@@ -62,6 +62,8 @@ struct SessionStats {
   std::uint64_t frames_dropped = 0;
   std::uint64_t events_published = 0;
   std::uint64_t frames_repaired = 0;  ///< frames with non-finite values (StreamingSegmenter::push)
+  /// Refinements the history clipped (StreamingSegmenter::refinements_clipped).
+  std::uint64_t refinements_clipped = 0;
   double first_handover = 0;   ///< steady seconds of the first frame's handover
   double last_handover = 0;    ///< ... of the last one
   double last_processed = 0;   ///< when the last frame left the segmenter
@@ -126,6 +128,7 @@ class LiveSession {
   std::atomic<double> first_handover_{0}, last_handover_{0}, last_processed_{0};
   std::atomic<std::uint64_t> processed_{0};
   std::atomic<std::uint64_t> repaired_{0};
+  std::atomic<std::uint64_t> clipped_{0};
   std::atomic<std::uint64_t> published_{0};
 };
 
