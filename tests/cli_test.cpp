@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -483,6 +484,78 @@ TEST(Cli, AStreamRefusesAHistoryShorterThanARefinementModels) {
   const CliRun accepted = run_cli("stream " + take + " --history " + minimum);
   EXPECT_EQ(accepted.exit_code, 0) << accepted.output.substr(0, 400);
   EXPECT_NE(accepted.output.find("\"history\":" + minimum), std::string::npos);  // recorded
+}
+
+// Labels of another length are most likely another take's: eval says so (and scores them as
+// read_truth clips them); --tol adds its column to the table.
+TEST(Cli, EvalWarnsOfLabelsOfAnotherLengthAndShowsTheExtraTolerance) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string take = take_args(testing::data_path("cmu/13_30.amc"));
+  const CliRun other = run_cli("eval " + take + " --truth " + testing::data_path("truth/14_14.txt") +
+                               " --tol 30");
+  EXPECT_EQ(other.exit_code, 0) << other.output;
+  EXPECT_NE(other.output.find("labels 4656 frames (at 120 fps) and take 13_30 has 2465"),
+            std::string::npos)
+      << other.output;
+  EXPECT_NE(other.output.find("|d|@60   F1@30\n"), std::string::npos) << other.output;
+  const CliRun own = run_cli("eval " + take + " --truth " + testing::data_path("truth/13_30.txt"));
+  EXPECT_EQ(own.exit_code, 0) << own.output;
+  EXPECT_EQ(own.output.find("are they this take's"), std::string::npos) << own.output;
+  EXPECT_NE(own.output.find("|d|@60\n"), std::string::npos) << own.output;  // no extra column
+}
+
+// A segmentation scored from stdin is reported with the parameters it was made with, not
+// eval's own defaults.
+TEST(Cli, EvalRecordsTheParametersOfTheSegmentationItScores) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const CliRun segmented =
+      run_cli("segment " + take_args(testing::data_path("cmu/13_30.amc")) + " --method paper");
+  ASSERT_EQ(segmented.exit_code, 0) << segmented.output;
+  const std::string input = write_temp("paper_seg.json", segmented.output);
+  const CliRun run = run_cli("eval --truth " + testing::data_path("truth/13_30.txt") +
+                             " --format json < " + input);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(nlohmann::json::parse(run.output).at("params").at("method"), "paper");
+}
+
+// Bad values and wrong inputs are named in words: the flag and what it must be, the suite line
+// and the file it lists, the format eval reads.
+TEST(Cli, BadValuesAndWrongInputsAreNamedInWords) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string take = take_args(testing::data_path("cmu/13_30.amc"));
+  const auto expect_refused = [](const std::string& arguments, const std::string& named) {
+    const CliRun run = run_cli(arguments);
+    EXPECT_NE(run.exit_code, 0) << arguments;
+    EXPECT_NE(run.output.find(named), std::string::npos) << arguments << ": " << run.output;
+    EXPECT_EQ(run.output.find("17976931348623157"), std::string::npos) << run.output;  // DBL_MAX
+  };
+  expect_refused("segment " + take + " --fps -5", "--fps: must be at least 0, got -5");
+  expect_refused("segment " + take + " --divergence-step 0",
+                 "--divergence-step: must be above 0, got 0");
+  expect_refused("replay " + take + " --ring 1000", "--ring: must be a power of two");
+  const std::string truth = testing::data_path("truth/13_30.txt");
+  expect_refused("eval --suite " + truth, "13_30.txt:1: expected 'ASF AMC TRUTH'; ASF ");
+  const std::string csv = write_temp("seg.csv", "take,segment,start,end,frames\n13_30,0,0,9,10\n");
+  expect_refused("eval --truth " + truth + " < " + csv, "eval reads the JSON of `segment`");
+}
+
+// The README's figure is what the command it quotes draws today, byte for byte.
+TEST(Cli, TheReadmesFigureIsWhatItsCommandDraws) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto drawn = std::filesystem::temp_directory_path() / "mocapseg_cli_13_30.svg";
+  const CliRun run = run_cli("segment " + take_args(testing::data_path("cmu/13_30.amc")) +
+                             " --truth " + testing::data_path("truth/13_30.txt") + " --svg " +
+                             drawn.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto contents = [](const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string committed =
+      contents(std::filesystem::path(MOCAPSEG_SOURCE_DIR) / "docs/figures/13_30.svg");
+  ASSERT_FALSE(committed.empty());
+  EXPECT_TRUE(contents(drawn) == committed)
+      << "docs/figures/13_30.svg is stale: redraw it with the README's command";
 }
 
 TEST(Cli, UnknownOptionValueIsRejected) {

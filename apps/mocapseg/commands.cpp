@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <set>
 #include <vector>
@@ -34,7 +35,9 @@ struct SegmentCommand {
     segmenter.add_to(*c);
     c->add_option("--format", format, "json | csv")
         ->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
-    c->add_option("--svg", svg, "also draw both CCFs, regions and boundaries to this SVG file");
+    c->add_option("--svg", svg,
+                  "also draw the detector's score and threshold, both CCFs, regions and "
+                  "boundaries to this SVG file");
     c->add_option("--truth", truth, "human labels to draw in the SVG")->check(CLI::ExistingFile);
     add_clips_option(*c, clips);
     c->callback([this] { run(); });
@@ -46,7 +49,8 @@ struct SegmentCommand {
     const Segmentation result = segment_take(loaded.features, at_frame_rate(params, loaded.fps));
     if (!svg.empty()) {
       PlotOptions plot;
-      plot.title = loaded.name + ": angle and distance CCFs, regions and boundaries";
+      plot.title = loaded.name + (result.score.size() > 0 ? ": detector score, " : ": ") +
+                   "angle and distance CCFs, regions and boundaries";
       plot.fps = loaded.fps;
       Truth labels;
       if (!truth.empty()) {
@@ -89,17 +93,25 @@ nlohmann::json evaluation_json(const std::string& take, const Evaluation& e, int
           {"coverage_tolerant", e.coverage_tolerant}};
 }
 
-void print_table(const nlohmann::json& rows) {
-  std::printf("%-8s %4s %7s %7s %7s %7s %7s %7s %7s\n", "take", "segs", "F1@60", "F1@120", "maxER",
+/// The table of `eval`: a row per take and their mean; with --tol, a last column of F1 at it.
+void print_table(const nlohmann::json& rows, int tolerance) {
+  std::printf("%-8s %4s %7s %7s %7s %7s %7s %7s %7s", "take", "segs", "F1@60", "F1@120", "maxER",
               "meanER", "cov", "covTol", "|d|@60");
-  double f60 = 0, f120 = 0, max_er = 0, mean_er = 0, cov = 0, cov_tol = 0, offset = 0;
+  if (tolerance > 0) std::printf(" %7s", ("F1@" + std::to_string(tolerance)).c_str());
+  std::printf("\n");
+  double f60 = 0, f120 = 0, max_er = 0, mean_er = 0, cov = 0, cov_tol = 0, offset = 0, f_tol = 0;
   for (const auto& r : rows) {
-    std::printf("%-8s %4d %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.1f\n",
+    std::printf("%-8s %4d %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.1f",
                 r["take"].get<std::string>().c_str(), r["segments"].get<int>(),
                 r["at_60"]["f1"].get<double>(), r["at_120"]["f1"].get<double>(),
                 r["max_error_rate"].get<double>(), r["mean_error_rate"].get<double>(),
                 r["coverage_strict"].get<double>(), r["coverage_tolerant"].get<double>(),
                 r["at_60"]["mean_offset"].get<double>());
+    if (tolerance > 0) {
+      std::printf(" %7.3f", r["at_tol"]["f1"].get<double>());
+      f_tol += r["at_tol"]["f1"].get<double>();
+    }
+    std::printf("\n");
     f60 += r["at_60"]["f1"].get<double>();
     f120 += r["at_120"]["f1"].get<double>();
     max_er += r["max_error_rate"].get<double>();
@@ -109,8 +121,10 @@ void print_table(const nlohmann::json& rows) {
     offset += r["at_60"]["mean_offset"].get<double>();
   }
   const double n = static_cast<double>(rows.size());
-  std::printf("%-8s %4s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.1f\n", "mean", "", f60 / n,
+  std::printf("%-8s %4s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.1f", "mean", "", f60 / n,
               f120 / n, max_er / n, mean_er / n, cov / n, cov_tol / n, offset / n);
+  if (tolerance > 0) std::printf(" %7.3f", f_tol / n);
+  std::printf("\n");
 }
 
 struct EvalCommand {
@@ -130,17 +144,31 @@ struct EvalCommand {
     c->add_option("--truth", truth, "human labels (format A or B)")->check(CLI::ExistingFile);
     c->add_option("--suite", suite, "file of 'ASF AMC TRUTH' lines")->check(CLI::ExistingFile);
     c->add_option("--tol", tolerance, "an extra boundary tolerance to report, frames")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     c->add_option("--format", format, "table | json")
         ->check(CLI::IsMember({"table", "json"}))->capture_default_str();
     c->callback([this] { run(); });
+  }
+
+  /// Labels much longer or shorter than the take are likely another take's: they are scored as
+  /// clipped or extended to it (read_truth), and the user is told. 0.5 s of slack: format A
+  /// labels 0.1 s at a time and covers up to 12 frames past the take's end.
+  static void warn_if_labels_differ_in_length(const std::string& truth_path, int labelled,
+                                              const std::string& name, int take_frames) {
+    if (std::abs(labelled - take_frames) <= 60) return;
+    std::cerr << "mocapseg: eval: " << truth_path << " labels " << labelled
+              << " frames (at 120 fps) and take " << name << " has " << take_frames
+              << ": scored against the labels of its frames; are they this take's?\n";
   }
 
   /// Scores a segmentation of a take at `fps` in the 120-fps frames of the truth formats.
   nlohmann::json score(const std::string& name, const std::vector<Interval>& take_segments,
                        int frames, double fps, const std::string& truth_path) const {
     const std::vector<Interval> segments = segments_at_120_fps(take_segments, frames, fps);
-    const Truth labels = read_truth(truth_path, frame_at_120_fps(frames, fps));
+    const int take_frames = frame_at_120_fps(frames, fps);
+    const Truth labels = read_truth(truth_path, take_frames);
+    warn_if_labels_differ_in_length(truth_path, read_truth(truth_path, 0).frames, name,
+                                    take_frames);
     nlohmann::json row = evaluation_json(name, evaluate(segments, labels),
                                          static_cast<int>(segments.size()));
     if (tolerance > 0) {
@@ -161,8 +189,9 @@ struct EvalCommand {
   }
 
   /// stdin holds either one segmentation object (`segment`) or JSON Lines events (`stream`):
-  /// then the `end` line's segments are scored and the events' delays summarised.
-  nlohmann::json score_stdin() const {
+  /// then the `end` line's segments are scored and the events' delays summarised. `params`
+  /// becomes the parameters the input records (null when it records none).
+  nlohmann::json score_stdin(nlohmann::json& params) const {
     std::vector<nlohmann::json> lines;
     std::string line;
     for (int number = 1; std::getline(std::cin, line); ++number) {
@@ -176,13 +205,17 @@ struct EvalCommand {
     }
     if (lines.size() == 1 && !lines[0].contains("type")) {
       const nlohmann::json& input = lines[0];
+      params = input.value("params", nlohmann::json());
       return score(input.value("take", "stdin"), segments_from_json(input),
                    input.at("frames").get<int>(), input.value("fps", kCmuFps), truth);
     }
     const auto end = std::find_if(lines.begin(), lines.end(), [](const nlohmann::json& j) {
       return j.value("type", "") == "end";
     });
-    if (end == lines.end()) throw std::runtime_error("stdin: no segmentation object and no 'end' event");
+    if (end == lines.end())
+      throw std::runtime_error("stdin: no segmentation object and no 'end' event: eval reads "
+                               "the JSON of `segment` or the JSON Lines of `stream`");
+    params = end->value("params", nlohmann::json());
     const double fps = end->value("fps", kCmuFps);
     nlohmann::json row = score(end->value("take", "stdin"), segments_from_json(*end),
                                end->at("frames").get<int>(), fps, truth);
@@ -220,17 +253,18 @@ struct EvalCommand {
     nlohmann::json rows = nlohmann::json::array();
     if (suite.empty() && truth.empty())
       throw CLI::ValidationError("eval needs --truth (or --suite)");
+    // The parameters of what was scored: the input's own for a segmentation on stdin.
+    nlohmann::json params = to_json(segmenter.params());
     if (suite.empty() && !take.given()) {
-      rows.push_back(score_stdin());
+      rows.push_back(score_stdin(params));
     } else {
       for (const SuiteEntry& entry : selected_takes(take, truth, suite, true, "eval"))
         rows.push_back(score_take(entry.take, entry.truth));
     }
     if (format == "json") {
-      std::cout << nlohmann::json{{"takes", rows}, {"params", to_json(segmenter.params())}}.dump(2)
-                << '\n';
+      std::cout << nlohmann::json{{"takes", rows}, {"params", params}}.dump(2) << '\n';
     } else {
-      print_table(rows);
+      print_table(rows, tolerance);
     }
   }
 };

@@ -119,8 +119,9 @@ struct CompareCommand {
       params.back().method = parse_method(name);
     }
     std::vector<CompareRow> rows;
+    const std::vector<SuiteEntry> entries = selected_takes(take, truth, suite, true, "compare");
     print_header();
-    for (const SuiteEntry& entry : selected_takes(take, truth, suite, true, "compare")) {
+    for (const SuiteEntry& entry : entries) {
       const LoadedTake loaded = load_take(entry.take);
       const Truth labels =
           read_truth(entry.truth, frame_at_120_fps(loaded.features.frames(), loaded.fps));
@@ -153,10 +154,10 @@ struct StabilityCommand {
     c->add_option("--methods", methods, "change detectors, comma-separated")
         ->delimiter(',')->capture_default_str();
     c->add_option("--step", stability.step, "frames between prefixes")
-        ->check(CLI::PositiveNumber)->capture_default_str();
+        ->check(kPositive)->capture_default_str();
     c->add_option("--tolerance", stability.tolerance,
                   "a prefix's change this close to a whole-take one is that change, frames")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+        ->check(kNonNegative)->capture_default_str();
     c->add_option("--format", format, "table | json")
         ->check(CLI::IsMember({"table", "json"}))->capture_default_str();
     c->callback([this] { run(); });
@@ -164,10 +165,11 @@ struct StabilityCommand {
 
   void run() const {
     nlohmann::json takes = nlohmann::json::array();
+    const std::vector<SuiteEntry> entries = selected_takes(take, "", suite, false, "stability");
     if (format == "table")
       std::printf("%-8s %-16s %7s %9s %9s %9s\n", "take", "method", "changes", "median s",
                   "max s", "transient");
-    for (const SuiteEntry& entry : selected_takes(take, "", suite, false, "stability")) {
+    for (const SuiteEntry& entry : entries) {
       const LoadedTake loaded = load_take(entry.take);
       for (const std::string& name : methods) {
         SegmenterParams params = segmenter.params();

@@ -97,7 +97,7 @@ struct SourceOptions {
     c.add_option("--speed", speed, "times real time, " + replay::speed_range() + ", or 'max'")
         ->capture_default_str();
     c.add_flag("--loop", loop, "start again at --from after --to, until interrupted");
-    c.add_option("--from", from, "first frame, 0-based")->check(CLI::NonNegativeNumber);
+    c.add_option("--from", from, "first frame, 0-based")->check(kNonNegative);
     c.add_option("--to", to, "last frame, inclusive (-1 = the last)");
   }
 
@@ -190,7 +190,7 @@ struct OutputOptions {
     c.add_option("--out", out, "write <take>.segments.json/.csv here when the take ends");
     add_clips_option(c, clips);
     c.add_option("--ring", ring, "frames the driver-to-segmenter ring holds (power of two)")
-        ->capture_default_str();
+        ->check(kPowerOfTwo)->capture_default_str();
     c.add_option("--overflow", overflow,
                  "full ring: drop-oldest (live), block (lossless), drop-newest; auto = block at "
                  "replay --speed max, drop-oldest otherwise")
@@ -541,11 +541,11 @@ struct LiveCommand {
     c->add_option("--trigger", trigger,
                   "listen for CaptureStart/CaptureStop XML on [HOST:]PORT; takes follow them");
     c->add_option("--take", take, "take name without --trigger")->capture_default_str();
-    c->add_option("--frames", frames, "stop after this many frames")->check(CLI::NonNegativeNumber);
+    c->add_option("--frames", frames, "stop after this many frames")->check(kNonNegative);
     c->add_option("--duration", duration, "stop after this many seconds")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     c->add_option("--idle", idle, "stop when no frame came for this many seconds (after the first)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kNonNegative);
     segmenter.add_to(*c);
     add_stream_options(*c, stream);
     outputs.add_to(*c);
@@ -569,13 +569,13 @@ struct LiveCommand {
         ->check(CLI::Range(1, 64))->capture_default_str();
     c.add_option("--usb-transfer-bytes", usb_options.transfer_bytes,
                  "with --usb: bytes per transfer (0: one packet, rounded up to the endpoint's)")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+        ->check(kNonNegative)->capture_default_str();
     c.add_option("--reconnect-min", reconnect_min,
                  "with --usb: seconds before the first retry after an unplug or a failure")
-        ->check(CLI::PositiveNumber)->capture_default_str();
+        ->check(kPositive)->capture_default_str();
     c.add_option("--reconnect-max", reconnect_max,
                  "with --usb: the retry interval doubles up to this many seconds")
-        ->check(CLI::PositiveNumber)->capture_default_str();
+        ->check(kPositive)->capture_default_str();
   }
 
   /// The one place a live source is chosen.

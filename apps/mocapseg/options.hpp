@@ -12,6 +12,23 @@
 
 namespace mocapseg::cli {
 
+/// A number at least `low` (and above it when `strict`), its error saying so in those words:
+/// CLI11's NonNegativeNumber and PositiveNumber print their range's upper end, the largest
+/// double written out in full.
+CLI::Validator at_least(double low, bool strict);
+/// Numbers of 0 and more, and above 0: the checks of counts, durations and rates.
+inline const CLI::Validator kNonNegative = at_least(0.0, false);
+inline const CLI::Validator kPositive = at_least(0.0, true);
+/// A power of two (a ring's capacity).
+inline const CLI::Validator kPowerOfTwo(
+    [](std::string& value) -> std::string {
+      unsigned long long number = 0;
+      if (CLI::detail::lexical_cast(value, number) && number > 0 && (number & (number - 1)) == 0)
+        return {};
+      return "must be a power of two (1024, 2048, ...), got " + value;
+    },
+    "POWER OF TWO");
+
 /// Take name from a motion file's path: "../x/13_30.amc" -> "13_30".
 [[nodiscard]] std::string take_name(const std::string& motion_path);
 

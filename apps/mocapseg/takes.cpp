@@ -53,6 +53,13 @@ std::vector<SuiteEntry> read_suite(const std::string& path) {
     entry.take.asf = (folder / asf).string();
     entry.take.amc = (folder / amc).string();
     entry.truth = (folder / truth).string();
+    // Named by the line that lists them: a file given as --suite that is not one fails here.
+    for (const auto& [role, file] : {std::pair{"ASF", &entry.take.asf},
+                                     std::pair{"AMC", &entry.take.amc},
+                                     std::pair{"TRUTH", &entry.truth}})
+      if (!std::filesystem::is_regular_file(*file))
+        throw std::runtime_error(path + ":" + std::to_string(number) + ": expected 'ASF AMC TRUTH'; " +
+                                 role + " " + *file + " is not a file");
   }
   if (entries.empty()) throw std::runtime_error(path + ": no takes listed");
   return entries;
