@@ -491,8 +491,8 @@ TEST(Cli, AStreamRefusesAHistoryShorterThanARefinementModels) {
 TEST(Cli, EvalWarnsOfLabelsOfAnotherLengthAndShowsTheExtraTolerance) {
   MOCAPSEG_REQUIRE_SHARED_DATA();
   const std::string take = take_args(testing::data_path("cmu/13_30.amc"));
-  const CliRun other = run_cli("eval " + take + " --truth " + testing::data_path("truth/14_14.txt") +
-                               " --tol 30");
+  const std::string other_labels = testing::data_path("truth/14_14.txt");
+  const CliRun other = run_cli("eval " + take + " --truth " + other_labels + " --tol 30");
   EXPECT_EQ(other.exit_code, 0) << other.output;
   EXPECT_NE(other.output.find("labels 4656 frames (at 120 fps) and take 13_30 has 2465"),
             std::string::npos)

@@ -58,8 +58,9 @@ std::vector<SuiteEntry> read_suite(const std::string& path) {
                                      std::pair{"AMC", &entry.take.amc},
                                      std::pair{"TRUTH", &entry.truth}})
       if (!std::filesystem::is_regular_file(*file))
-        throw std::runtime_error(path + ":" + std::to_string(number) + ": expected 'ASF AMC TRUTH'; " +
-                                 role + " " + *file + " is not a file");
+        throw std::runtime_error(path + ":" + std::to_string(number) +
+                                 ": expected 'ASF AMC TRUTH'; " + role + " " + *file +
+                                 " is not a file");
   }
   if (entries.empty()) throw std::runtime_error(path + ": no takes listed");
   return entries;
