@@ -96,7 +96,9 @@ struct SourceOptions {
     add_take_files(c, take);
     c.add_option("--speed", speed, "times real time, " + replay::speed_range() + ", or 'max'")
         ->capture_default_str();
-    c.add_flag("--loop", loop, "start again at --from after --to, until interrupted");
+    c.add_flag("--loop", loop,
+               "start again at --from after --to, until interrupted: the segmenter sees the "
+               "passes as one long take (a soak test of a long session)");
     c.add_option("--from", from, "first frame, 0-based")->check(kNonNegative);
     c.add_option("--to", to, "last frame, inclusive (-1 = the last)");
   }
