@@ -552,10 +552,14 @@ TEST(Streaming, ARefinementOutwaitedByARisingScoreIsCountedAsClipped) {
 // minimum, for each detector; the minimum grows with what refinement models and is counted in
 // frames at the stream's rate.
 TEST(Streaming, AHistoryShorterThanARefinementModelsIsRefused) {
+  // The defaults' minima, as the README and docs/streaming.md give them.
+  const std::map<Method, int> quoted{
+      {Method::recurrence, 1360}, {Method::divergence, 1330}, {Method::paper, 1413}};
   for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
     StreamParams params;
     params.segmenter.method = method;
     const int minimum = minimum_history(params);
+    EXPECT_EQ(minimum, quoted.at(method)) << to_string(method);
     params.history = minimum;
     EXPECT_NO_THROW(StreamingSegmenter{params}) << to_string(method);
     params.history = minimum - 1;
