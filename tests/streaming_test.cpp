@@ -433,50 +433,6 @@ TEST(Streaming, ALongSessionTracksOnlyTheChangesItsHistoryHoldsAndLosesNoBoundar
   }
 }
 
-// The shortest history a segmenter accepts holds everything its decisions read, and retiring
-// what left it changes none: the three takes' features played twice in a row (3 min 15 s, about
-// 30 boundaries) with minimum_history's 11 s emit the same events while they run, frame for
-// frame, as with a history that holds the whole session, for each detector. (The end-of-take
-// verification differs by design: it re-verifies the frames held.)
-TEST(Streaming, ASessionWithTheShortestHistoryDecidesAsIfItsHistoryHeldEverything) {
-  MOCAPSEG_REQUIRE_SHARED_DATA();
-  std::vector<TakeFeatures> takes;
-  for (const auto& take : testing::kSharedTakes) {
-    const LoadedTake loaded = read_shared_take(take);
-    takes.push_back(compute_features(loaded.skeleton, loaded.motion));
-  }
-  const int loops = 2;
-  using EventKey = std::tuple<int, int, int, int, int, int>;
-  int session_frames = 0, clipped = 0;
-  const auto events_while_running = [&](const StreamParams& params) {
-    StreamingSegmenter segmenter(params);
-    std::vector<EventKey> keys;
-    int frame = 0;
-    for (int loop = 0; loop < loops; ++loop)
-      for (const TakeFeatures& f : takes)
-        for (int t = 0; t < f.frames(); ++t, ++frame)
-          for (const BoundaryEvent& e :
-               segmenter.push_features(f.angles.row(t), f.distances.row(t), frame / kCmuFps))
-            keys.emplace_back(static_cast<int>(e.type), e.id, e.frame, e.emitted_at,
-                              e.pending.start, e.pending.end);
-    session_frames = frame;
-    clipped = segmenter.refinements_clipped();
-    return keys;
-  };
-  for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
-    StreamParams shortest;
-    shortest.segmenter.method = method;
-    shortest.history = minimum_history(shortest);
-    const std::vector<EventKey> retiring = events_while_running(shortest);
-    ASSERT_GT(session_frames, 12 * shortest.history);  // most decisions long left the history
-    EXPECT_GT(retiring.size(), 90u) << to_string(method);
-    EXPECT_EQ(clipped, 0) << to_string(method);
-    StreamParams whole = shortest;
-    whole.history = session_frames;
-    EXPECT_EQ(retiring, events_while_running(whole)) << to_string(method);
-  }
-}
-
 // Events while a stream of feature rows runs, and the refinements the history clipped.
 struct RunningEvents {
   std::vector<std::tuple<int, int, int, int, int, int>> events;
@@ -493,6 +449,44 @@ RunningEvents run_features(const TakeFeatures& f, const StreamParams& params) {
                               e.pending.start, e.pending.end);
   run.clipped = segmenter.refinements_clipped();
   return run;
+}
+
+// The shortest history a segmenter accepts holds everything its decisions read, and retiring
+// what left it changes none: the three takes' features played twice in a row (3 min 15 s, about
+// 30 boundaries) with minimum_history's 11 s emit the same events while they run, frame for
+// frame, as with a history that holds the whole session, for each detector. (The end-of-take
+// verification differs by design: it re-verifies the frames held.)
+TEST(Streaming, ASessionWithTheShortestHistoryDecidesAsIfItsHistoryHeldEverything) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  std::vector<TakeFeatures> takes;
+  for (const auto& take : testing::kSharedTakes) {
+    const LoadedTake loaded = read_shared_take(take);
+    takes.push_back(compute_features(loaded.skeleton, loaded.motion));
+  }
+  const int loops = 2;
+  TakeFeatures session;
+  session.angles.resize(0, kFeatureDims);
+  session.distances.resize(0, kFeatureDims);
+  for (int loop = 0; loop < loops; ++loop)
+    for (const TakeFeatures& f : takes) {
+      const Eigen::Index at = session.frames();
+      session.angles.conservativeResize(at + f.frames(), Eigen::NoChange);
+      session.distances.conservativeResize(at + f.frames(), Eigen::NoChange);
+      session.angles.bottomRows(f.frames()) = f.angles;
+      session.distances.bottomRows(f.frames()) = f.distances;
+    }
+  for (const Method method : {Method::recurrence, Method::divergence, Method::paper}) {
+    StreamParams shortest;
+    shortest.segmenter.method = method;
+    shortest.history = minimum_history(shortest);
+    ASSERT_GT(session.frames(), 12 * shortest.history);  // most decisions long left the history
+    const RunningEvents retiring = run_features(session, shortest);
+    EXPECT_GT(retiring.events.size(), 90u) << to_string(method);
+    EXPECT_EQ(retiring.clipped, 0) << to_string(method);
+    StreamParams whole = shortest;
+    whole.history = session.frames();
+    EXPECT_EQ(retiring.events, run_features(session, whole).events) << to_string(method);
+  }
 }
 
 // A boundary refined at L frames of right side (`--min-side`) waits for them: a longer L
