@@ -2,13 +2,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -484,6 +487,69 @@ TEST(Cli, AStreamRefusesAHistoryShorterThanARefinementModels) {
   const CliRun accepted = run_cli("stream " + take + " --history " + minimum);
   EXPECT_EQ(accepted.exit_code, 0) << accepted.output.substr(0, 400);
   EXPECT_NE(accepted.output.find("\"history\":" + minimum), std::string::npos);  // recorded
+}
+
+// An AMC take of 13_30's skeleton whose refinement outwaits the shortest history, as the
+// Streaming test's synthetic features do: 13_30's first pose cycling, a step at frame 1000, then
+// from frame 1100 a drift that keeps accelerating for 1500 frames (the detector's peak moves on
+// for seconds, and the change before it waits).
+std::string drifting_take_amc() {
+  const int frames = 4600, step = 1000, drift = 1100, drift_frames = 1500;
+  std::ifstream first(testing::data_path("cmu/13_30.amc"));
+  std::string line;
+  std::ostringstream amc;
+  for (int header = 0; header < 3 && std::getline(first, line); ++header) amc << line << "\n";
+  std::getline(first, line);                                      // "1"
+  std::vector<std::pair<std::string, std::vector<double>>> pose;  // 13_30's first frame
+  while (std::getline(first, line) && line.find_first_not_of("0123456789\r") != std::string::npos) {
+    std::istringstream values(line);
+    auto& [bone, dofs] = pose.emplace_back();
+    values >> bone;
+    for (double v = 0; values >> v;) dofs.push_back(v);
+  }
+  for (int t = 0; t < frames; ++t) {
+    const int u = std::clamp(t - drift, 0, drift_frames);
+    const double level = std::clamp((t - step) / 60.0, 0.0, 1.0) + 1e-6 * u * u;
+    const double cycle = t < step ? 0.3 : 0.05;
+    const double phase = 2 * std::numbers::pi * t;
+    amc << t + 1 << "\n";
+    for (int j = 0; j < static_cast<int>(pose.size()); ++j) {
+      const auto& [bone, dofs] = pose[j];
+      amc << bone;
+      for (int k = 0; k < static_cast<int>(dofs.size()); ++k) {
+        const double shift = bone == "root"
+                                 ? (k < 3 ? 0 : level + cycle * std::sin(phase / 70 + k - 3))
+                                 : level * (1 + 0.1 * ((j + k) % 5)) +
+                                       cycle * std::sin(phase / 70 + j + k) +
+                                       0.03 * std::sin(phase / 130 + 2 * (j + k));
+        amc << ' ' << dofs[k] + 20 * shift;  // degrees
+      }
+      amc << "\n";
+    }
+  }
+  return amc.str();
+}
+
+// When a refinement outwaits the history, `stream` and `replay` say so on stderr, naming the take and
+// --history; the default history holds it.
+TEST(Cli, AStreamSaysWhenItsHistoryClippedARefinement) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string take = take_args(write_temp("drift.amc", drifting_take_amc()));
+  const std::string settings = " --method divergence --gmm-context 480";
+  StreamParams params;
+  params.segmenter.method = Method::divergence;
+  params.segmenter.refine.context = 480;
+  const std::string minimum = std::to_string(minimum_history(params));
+  for (const std::string command : {"stream", "replay --quiet --speed max"}) {
+    const CliRun shortest = run_cli(command + " " + take + " --history " + minimum + settings);
+    EXPECT_EQ(shortest.exit_code, 0) << command << ": " << shortest.output;
+    for (const std::string& text : {std::string("mocapseg_cli_drift: 1 refinement modelled"),
+                                    "(--history " + minimum + ")"})
+      EXPECT_NE(shortest.output.find(text), std::string::npos) << command << ": " << text;
+    const CliRun whole = run_cli(command + " " + take + settings);
+    EXPECT_EQ(whole.exit_code, 0) << command << ": " << whole.output;
+    EXPECT_EQ(whole.output.find("modelled fewer frames"), std::string::npos) << command;
+  }
 }
 
 // Labels of another length are most likely another take's: eval says so (and scores them as

@@ -204,9 +204,10 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
 void report_clipped_refinements(std::ostream& out, const std::string& name, std::uint64_t clipped,
                                 int history) {
   if (clipped == 0) return;
-  out << "mocapseg: " << name << ": " << clipped << " refinement" << (clipped == 1 ? "" : "s")
-      << " modelled fewer frames than their neighbourhood holds: a change waited longer for the "
-         "next one to settle than the history (--history "
+  out << "mocapseg: " << name << ": " << clipped
+      << (clipped == 1 ? " refinement modelled fewer frames than its neighbourhood holds"
+                       : " refinements modelled fewer frames than their neighbourhoods hold")
+      << ": a change waited longer for the next one to settle than the history (--history "
       << history << ") reaches back; a longer history gives such boundaries their full context\n";
 }
 
