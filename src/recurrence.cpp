@@ -14,10 +14,19 @@ RecurrenceParams checked(const RecurrenceParams& params) {
   if (params.step < 1 || params.before < 2 * params.step || params.after < 2 * params.step ||
       params.exclusion < 0 || !(params.path_exclusion >= 0) || std::isinf(params.path_exclusion))
     throw std::invalid_argument(
-        "recurrence: need step >= 1, before and after >= 2 steps, exclusion and path exclusion "
-        ">= 0 (got before " + std::to_string(params.before) + ", after " +
+        "recurrence: the windows before and after (--before, --after) need 2 samples of "
+        "--sample-step each, and --exclusion and --path-exclusion must be 0 or more and finite; "
+        "at the take's rate they are before " + std::to_string(params.before) + ", after " +
         std::to_string(params.after) + ", step " + std::to_string(params.step) +
-        ", path exclusion " + std::to_string(params.path_exclusion) + ")");
+        " frames, path exclusion " + std::to_string(params.path_exclusion) +
+        " (is the frame rate right?)");
+  // The detector keeps the distance between every two samples its windows hold.
+  constexpr int kMaxSamples = 4096;
+  if (const int samples = (params.before + params.after) / params.step; samples > kMaxSamples)
+    throw std::invalid_argument(
+        "recurrence: the windows before and after (--before, --after) hold " +
+        std::to_string(samples) + " samples of --sample-step together, more than the " +
+        std::to_string(kMaxSamples) + " whose pairwise distances it keeps");
   return params;
 }
 

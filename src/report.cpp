@@ -1,5 +1,7 @@
 #include "mocapseg/report.hpp"
 
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 namespace mocapseg {
@@ -56,12 +58,28 @@ std::vector<Interval> segments_from_json(const nlohmann::json& object) {
   if (!object.is_object() || !object.contains("segments") || !object["segments"].is_array())
     throw std::invalid_argument("expected a JSON object with a \"segments\" array");
   std::vector<Interval> segments;
-  for (const auto& s : object["segments"]) {
+  for (std::size_t i = 0; i < object["segments"].size(); ++i) {
+    const nlohmann::json& s = object["segments"][i];
+    const std::string what = "segments[" + std::to_string(i) + "]";
     if (!s.is_object() || !s.contains("start") || !s.contains("end"))
-      throw std::invalid_argument("expected segments of the form {\"start\": s, \"end\": e}");
-    segments.push_back({s["start"].get<int>(), s["end"].get<int>()});
+      throw std::invalid_argument(what + ": expected {\"start\": s, \"end\": e}, got " +
+                                  json_text(s));
+    segments.push_back(
+        {frame_from_json(s["start"], what + ".start"), frame_from_json(s["end"], what + ".end")});
   }
   return segments;
+}
+
+int frame_from_json(const nlohmann::json& value, const std::string& what, int low) {
+  if (value.is_number_integer()) {
+    // Read as the wider of the two integer types nlohmann keeps, so neither wraps.
+    const bool fits = value.is_number_unsigned()
+                          ? value.get<std::uint64_t>() <= std::numeric_limits<int>::max()
+                          : value.get<std::int64_t>() <= std::numeric_limits<int>::max();
+    if (fits && value.get<std::int64_t>() >= low) return value.get<int>();
+  }
+  throw std::invalid_argument(what + " must be a whole number from " + std::to_string(low) +
+                              ", got " + json_text(value));
 }
 
 }  // namespace mocapseg

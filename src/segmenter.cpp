@@ -34,7 +34,11 @@ std::string to_string(Method method) {
 
 SegmenterParams at_frame_rate(SegmenterParams p, double fps) {
   check_frame_rate(fps);
-  const auto scale = [fps](int& frames) { frames = frames_at_rate(frames, fps); };
+  const auto scale = [fps](int& frames) {
+    require_duration(frames);
+    frames = frames_at_rate(frames, fps);
+  };
+  require_duration(p.ccf.sigma);
   p.ccf.sigma *= fps / kCmuFps;
   for (int* frames : {&p.ccf.ppca_window, &p.ccf.resolve_every, &p.ccf.normalise_window})
     scale(*frames);

@@ -23,8 +23,10 @@ nlohmann::json to_json(const StreamParams& p) {
 
 StreamParams at_frame_rate(StreamParams p, double fps) {
   p.segmenter = at_frame_rate(p.segmenter, fps);
-  for (int* frames : {&p.stable_frames, &p.min_side, &p.refine_delay})
+  for (int* frames : {&p.stable_frames, &p.min_side, &p.refine_delay}) {
+    require_duration(*frames);
     *frames = frames_at_rate(*frames, fps);
+  }
   return p;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -12,6 +13,15 @@ namespace mocapseg {
 void check_frame_rate(double fps) {
   if (!(fps > 0) || !std::isfinite(fps))
     throw std::invalid_argument("frame rate must be positive, got " + std::to_string(fps));
+}
+
+void require_duration(double frames) {
+  if (frames <= kMaxDurationFrames) return;  // false for NaN too
+  std::ostringstream message;
+  message << "a duration of " << frames << " frames is more than the " << kMaxDurationFrames
+          << " (" << std::fixed << std::setprecision(1) << kMaxDurationFrames / kCmuFps / 3600
+          << " h at 120 fps) a parameter may name";
+  throw std::invalid_argument(message.str());
 }
 
 int rescale_frame(int frame, double from_fps, double to_fps) {

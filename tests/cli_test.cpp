@@ -605,6 +605,108 @@ TEST(Cli, BadValuesAndWrongInputsAreNamedInWords) {
   expect_refused("eval --truth " + truth + " < " + csv, "eval reads the JSON of `segment`");
 }
 
+// Values no take can use are refused by the flag, before any frame, in words: durations beyond
+// 2^20 frames and rates beyond 10 kHz (that overflowed an int inside, and crashed), NaN and
+// infinities. A window shorter than its samples at the take's rate names its flags.
+TEST(Cli, OutOfRangeValuesAreRefusedByTheirFlag) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string take = take_args(testing::data_path("cmu/13_30.amc")) + " --frames 400";
+  const auto expect_refused = [&](const std::string& command, const std::string& flags,
+                                  const std::string& named) {
+    const CliRun run = run_cli(command + " " + take + " " + flags);
+    EXPECT_GE(run.exit_code, 1) << flags;
+    EXPECT_LT(run.exit_code, 128) << flags << ": " << run.output;  // not killed by a signal
+    EXPECT_NE(run.output.find(named), std::string::npos) << flags << ": " << run.output;
+  };
+  for (const std::string flag : {"--sigma", "--sample-step", "--split-motion-lag",
+                                 "--gmm-context", "--before", "--min-segment"})
+    expect_refused("segment", flag + " 2147483600",
+                   flag + ": must be at most 1048576, got 2147483600");
+  expect_refused("stream", "--gmm-context 2147483600", "--gmm-context: must be at most 1048576");
+  expect_refused("segment", "--fps 1e308", "--fps: must be at most 10000, got 1e308");
+  expect_refused("segment", "--shrinkage nan", "--shrinkage: must be a number");
+  expect_refused("segment", "--tval inf", "--tval: must be finite, got inf");
+  expect_refused("segment", "--seed -1", "--seed: must be at least 0, got -1");
+  expect_refused("segment", "--fps 0.1", "(--before, --after) need 2 samples of --sample-step");
+  expect_refused("segment", "--before 1048576", "samples of --sample-step together, more than");
+}
+
+// A BVH whose Frame Time makes a rate above 10 kHz is refused naming the file (its frame counts
+// would overflow); --fps gives the take's rate instead.
+TEST(Cli, ABvhFrameTimeAboveTheHighestRateIsNamed) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  std::ifstream original(testing::data_path("bvh/131_01.bvh"), std::ios::binary);
+  std::string text(std::istreambuf_iterator<char>(original), {});
+  const std::size_t at = text.find("Frame Time:");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find_first_of("\r\n", at) - at, "Frame Time: 1e-9");
+  const std::string bvh = write_temp("fast.bvh", text);
+  const CliRun refused = run_cli("segment --bvh " + bvh);
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find(bvh + ": Frame Time 1e-09 s is 1e+09 frames per second, above "
+                                      "the 10000 a take may have"),
+            std::string::npos)
+      << refused.output;
+  const CliRun given = run_cli("segment --bvh " + bvh + " --fps 120 --format csv");
+  EXPECT_EQ(given.exit_code, 0) << given.output;
+}
+
+// Segmentations on eval's stdin that are not what `segment` or `stream` writes are named by
+// field, with what was given: a count beyond an int (it was cast and wrapped), a fraction of a
+// frame, text for a rate.
+TEST(Cli, EvalNamesTheFieldOfStdinThatIsWrong) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const std::string truth = testing::data_path("truth/13_30.txt");
+  const auto expect_refused = [&](const std::string& input, const std::string& named) {
+    const CliRun run = run_cli("eval --truth " + truth + " < " + write_temp("stdin.json", input));
+    EXPECT_EQ(run.exit_code, 1) << input << ": " << run.output;
+    EXPECT_NE(run.output.find(named), std::string::npos) << input << ": " << run.output;
+  };
+  expect_refused(R"({"frames":1e30,"segments":[{"start":0,"end":2464}]})",
+                 "stdin: frames must be a whole number from 1, got 1e+30");
+  expect_refused(R"({"frames":2465,"segments":[{"start":0,"end":9223372036854775807}]})",
+                 "stdin: segments[0].end must be a whole number from 0, got 9223372036854775807");
+  expect_refused(R"({"frames":2465,"segments":[{"start":0.5,"end":2464}]})",
+                 "segments[0].start must be a whole number from 0, got 0.5");
+  expect_refused(R"({"frames":2465,"fps":"x","segments":[]})", "stdin: fps must be a frame rate");
+  expect_refused("{}", "stdin: no \"frames\" count");
+  expect_refused("[]", "stdin:1: not a JSON object");
+  expect_refused("{\"type\":\"provisional\",\"id\":\"x\",\"frame\":3,\"emitted_at\":5}\n"
+                 "{\"type\":\"end\",\"frames\":2465,\"segments\":[{\"start\":0,\"end\":2464}]}\n",
+                 "stdin: a provisional event: id must be a whole number from 0, got \"x\"");
+  // What `segment` writes, pretty-printed, is read whole.
+  const CliRun pretty = run_cli(
+      "eval --truth " + truth + " < " +
+      write_temp("pretty.json", "{\n  \"frames\": 2465,\n  \"segments\": [{\"start\": 0, \"end\": "
+                                "2464}]\n}\n"));
+  EXPECT_EQ(pretty.exit_code, 0) << pretty.output;
+}
+
+// A take named with bytes that are not UTF-8 (a file name, a trigger) still gets its JSON,
+// the bytes replaced, from every command that writes it.
+TEST(Cli, ATakeNameThatIsNotUtf8StillGetsItsJson) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto folder = std::filesystem::temp_directory_path() / "mocapseg_cli_utf8";
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  const auto amc = folder / "bad\xffname.amc";
+  std::filesystem::copy_file(testing::data_path("cmu/13_30.amc"), amc);
+  const std::string take =
+      "--asf " + testing::data_path("cmu/13.asf") + " --amc '" + amc.string() + "'";
+  const CliRun segment = run_cli("segment " + take + " --frames 600");
+  ASSERT_EQ(segment.exit_code, 0) << segment.output;
+  EXPECT_EQ(nlohmann::json::parse(segment.output)["take"], "bad\xef\xbf\xbdname");  // U+FFFD
+  const CliRun eval = run_cli("eval " + take + " --truth " + testing::data_path("truth/13_30.txt") +
+                              " --format json");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NO_THROW(static_cast<void>(nlohmann::json::parse(eval.output)));
+  const CliRun replay = run_cli("replay --speed max --quiet --to 599 " + take + " --out " +
+                                (folder / "out").string());
+  EXPECT_EQ(replay.exit_code, 0) << replay.output;
+  EXPECT_TRUE(std::filesystem::exists(folder / "out" / "bad\xffname.segments.json"));
+  std::filesystem::remove_all(folder);
+}
+
 // The README's figure is what the command it quotes draws today, byte for byte.
 TEST(Cli, TheReadmesFigureIsWhatItsCommandDraws) {
   MOCAPSEG_REQUIRE_SHARED_DATA();

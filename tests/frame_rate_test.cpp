@@ -2,6 +2,7 @@
 // source's frames and leaves every rate-free parameter alone.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,22 @@ TEST(RescaleFrame, KeepsTheTimeBothWays) {
   EXPECT_THROW((void)rescale_frame(2, 1e-9, 120), std::invalid_argument);     // 2.4e11
   EXPECT_THROW((void)rescale_frame(-2, 1e-9, 120), std::invalid_argument);
   EXPECT_THROW((void)rescale_frame(2, 120, 0), std::invalid_argument);
+}
+
+// A duration beyond kMaxDurationFrames is refused before it is scaled: at a high rate, or summed
+// with others for the stream's history, it would overflow an int.
+TEST(AtFrameRate, RefusesADurationBeyondTheLongestAParameterMayName) {
+  StreamParams params;
+  params.segmenter.refine.context = kMaxDurationFrames;
+  EXPECT_NO_THROW(static_cast<void>(at_frame_rate(params, kMaxFrameRate)));
+  params.segmenter.refine.context = kMaxDurationFrames + 1;
+  EXPECT_THROW(static_cast<void>(at_frame_rate(params, 120)), std::invalid_argument);
+  params = StreamParams{};
+  params.segmenter.ccf.sigma = std::nan("");
+  EXPECT_THROW(static_cast<void>(at_frame_rate(params, 120)), std::invalid_argument);
+  params = StreamParams{};
+  params.min_side = kMaxDurationFrames + 1;
+  EXPECT_THROW(static_cast<void>(at_frame_rate(params, 120)), std::invalid_argument);
 }
 
 TEST(AtFrameRate, At120TheParametersAreUnchanged) {

@@ -149,5 +149,20 @@ TEST(RecurrenceDetector, RejectsWindowsShorterThanTwoSamples) {
   EXPECT_THROW(RecurrenceDetector{params}, std::invalid_argument);
 }
 
+// It keeps a distance for every two samples of its windows: windows that would need gigabytes
+// for them are refused with the count, not left to fail allocating.
+TEST(RecurrenceDetector, RejectsWindowsOfMoreSamplesThanItKeepsDistancesFor) {
+  RecurrenceParams params;
+  params.before = 4096 * params.step - params.after;
+  EXPECT_NO_THROW(RecurrenceDetector{params});
+  params.before += params.step;
+  try {
+    RecurrenceDetector refused(params);
+    ADD_FAILURE() << "windows of 4097 samples accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hold 4097 samples"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace mocapseg

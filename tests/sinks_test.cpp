@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sys/stat.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <future>
 #include <mutex>
 #include <sstream>
@@ -275,6 +277,38 @@ TEST(EventSinks, EventLogCreatesItsMissingFolders) {
   // A folder that cannot be made is still an error naming it, not a crash.
   std::ofstream(folder / "file") << "x";
   EXPECT_THROW(EventLogSink((folder / "file" / "b.jsonl").string()), std::exception);
+}
+
+// --events appends only to its own logs: any other file is refused untouched (its last line
+// is not cut off as torn), and so is a device or a FIFO, which would be read for ever or block.
+TEST(EventSinks, AnEventLogRefusesFilesItDidNotWrite) {
+  const auto expect_refused = [](const std::filesystem::path& path, const std::string& named) {
+    try {
+      EventLogSink log(path.string());
+      ADD_FAILURE() << path << " taken as an event log";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
+  };
+  const auto notes = temp_log("notes");
+  const std::string text = "line 1\nline 2 with no newline";
+  std::ofstream(notes, std::ios::binary) << text;
+  expect_refused(notes, notes.string() + ":1: not a line of a mocapseg event log");
+  std::ifstream kept(notes, std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), text);
+
+  const auto fifo = temp_log("fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_refused(fifo, "is not a regular file");
+  std::filesystem::remove(fifo);
+
+  const auto full = temp_log("full");  // numbered to the end: the next seq would wrap to 0
+  std::ofstream(full) << "{\"seq\":18446744073709551615,\"type\":\"end\"}\n";
+  expect_refused(full, "the log's last seq is the largest there is");
+
+  const auto torn = temp_log("torn_only");  // a crash in the first write is still its own log
+  std::ofstream(torn) << "{\"seq\":1,\"type\":\"prov";
+  EXPECT_EQ(EventLogSink(torn.string()).last_seq(), 0u);
 }
 
 TEST(EventSinks, EventLogSkipsATornLastLineAndRepairsItOnReopen) {
@@ -621,14 +655,16 @@ TEST(Sidecars, ATakesFileNameStaysInItsFolder) {
   EXPECT_EQ(take_file_name("..x"), "..x");  // not a parent folder: a name of its own
 }
 
-// A full disk shows when a file is flushed at its close: the sidecar that failed is named.
-TEST(Sidecars, ASidecarThatCannotBeWrittenIsNamed) {
+// A full disk shows when a file is flushed at its close: the sidecar that failed is named, and
+// its previous version stays whole (it is written beside it and renamed over it).
+TEST(Sidecars, ASidecarThatCannotBeWrittenIsNamedAndLeavesItsPreviousVersion) {
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   const auto folder = std::filesystem::temp_directory_path() / "mocapseg_sidecars_full";
   std::filesystem::remove_all(folder);
   std::filesystem::create_directories(folder);
   const auto csv = folder / "t.segments.csv";
-  std::filesystem::create_symlink("/dev/full", csv);
+  std::ofstream(csv) << "the previous take's segments\n";
+  std::filesystem::create_symlink("/dev/full", folder / "t.segments.csv.partial");
   try {
     write_sidecars(folder.string(), "t", 120, {{0, 9}}, nlohmann::json::object());
     ADD_FAILURE() << "no error for a sidecar on a full disk";
@@ -636,7 +672,31 @@ TEST(Sidecars, ASidecarThatCannotBeWrittenIsNamed) {
     EXPECT_NE(std::string(e.what()).find(csv.string()), std::string::npos) << e.what();
   }
   EXPECT_TRUE(std::filesystem::exists(folder / "t.segments.json"));
+  std::ifstream previous(csv);
+  std::string line;
+  std::getline(previous, line);
+  EXPECT_EQ(line, "the previous take's segments");
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::symlink_status(
+      folder / "t.segments.csv.partial")));  // no half-written file left behind
   std::filesystem::remove_all(folder);
+}
+
+// A take's files are named by take_file_name, whatever name the take was given (a flag, a
+// trigger): none reaches outside its folder.
+TEST(Sidecars, ATakesFilesStayInTheirFolderWhateverItsName) {
+  const auto root = std::filesystem::temp_directory_path() / "mocapseg_sidecars_names";
+  std::filesystem::remove_all(root);
+  const auto folder = root / "out";
+  write_sidecars(folder.string(), "../escaped", 120, {{0, 9}}, nlohmann::json::object());
+  EXPECT_TRUE(std::filesystem::exists(folder / ".._escaped.segments.json"));
+  EXPECT_TRUE(std::filesystem::exists(folder / ".._escaped.segments.csv"));
+  EXPECT_FALSE(std::filesystem::exists(root / "escaped.segments.json"));
+  const ClipFormat text{"txt", [](std::ostream& out, const Eigen::Ref<const ChannelRows>& rows) {
+                          out << rows.rows() << '\n';
+                        }};
+  EXPECT_EQ(clip_path(folder.string(), "../escaped", text, 0),
+            (folder / ".._escaped.segment-0.txt").string());
+  std::filesystem::remove_all(root);
 }
 
 /// The clip files in `folder`, by name (anything else there, a .partial left behind, counts).

@@ -65,7 +65,7 @@ struct SegmentCommand {
     if (format == "csv") {
       write_segments_csv(std::cout, loaded.name, result.segments);
     } else {
-      std::cout << segmentation_json(loaded.name, loaded.fps, result, to_json(params)).dump()
+      std::cout << json_text(segmentation_json(loaded.name, loaded.fps, result, to_json(params)))
                 << '\n';
     }
     if (!clips.empty()) write_take_clips(clips, loaded, result.segments);
@@ -144,7 +144,7 @@ struct EvalCommand {
     c->add_option("--truth", truth, "human labels (format A or B)")->check(CLI::ExistingFile);
     c->add_option("--suite", suite, "file of 'ASF AMC TRUTH' lines")->check(CLI::ExistingFile);
     c->add_option("--tol", tolerance, "an extra boundary tolerance to report, frames")
-        ->check(kNonNegative);
+        ->check(kFrames);
     c->add_option("--format", format, "table | json")
         ->check(CLI::IsMember({"table", "json"}))->capture_default_str();
     c->callback([this] { run(); });
@@ -188,42 +188,90 @@ struct EvalCommand {
     return score(loaded.name, result.segments, result.frames, loaded.fps, truth_path);
   }
 
+  static constexpr const char* kWhatEvalReads =
+      "eval reads the JSON of `segment` or the JSON Lines of `stream`";
+
   /// stdin holds either one segmentation object (`segment`) or JSON Lines events (`stream`):
   /// then the `end` line's segments are scored and the events' delays summarised. `params`
   /// becomes the parameters the input records (null when it records none).
   nlohmann::json score_stdin(nlohmann::json& params) const {
+    try {
+      return score_events(read_stdin_json(), params);
+    } catch (const nlohmann::json::exception& e) {  // a field of the wrong type
+      const std::string what = e.what();            // "[json.exception.type_error.302] ..."
+      throw std::runtime_error("stdin: " + what.substr(what.find(']') + 2));
+    }
+  }
+
+  nlohmann::json score_events(const std::vector<nlohmann::json>& lines,
+                              nlohmann::json& params) const {
+    const bool one_object = lines.size() == 1 && !lines[0].contains("type");
+    const auto end = one_object
+                         ? lines.begin()
+                         : std::find_if(lines.begin(), lines.end(), [](const nlohmann::json& j) {
+                             return j.value("type", "") == "end";
+                           });
+    if (end == lines.end())
+      throw std::runtime_error("stdin: no segmentation object and no 'end' event: " +
+                               std::string(kWhatEvalReads));
+    const StdinSegmentation input = read_segmentation(*end);
+    params = end->value("params", nlohmann::json());
+    nlohmann::json row = score(input.take, input.segments, input.frames, input.fps, truth);
+    if (!one_object)
+      row["delay"] = {{"provisional", delay_summary(lines, "provisional", input.fps)},
+                      {"refined", delay_summary(lines, "refined", input.fps)}};
+    return row;
+  }
+
+  /// Every JSON value on stdin, one per line, or one pretty-printed object over all of it.
+  static std::vector<nlohmann::json> read_stdin_json() {
     std::vector<nlohmann::json> lines;
     std::string line;
     for (int number = 1; std::getline(std::cin, line); ++number) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      try {
-        lines.push_back(nlohmann::json::parse(line));
-      } catch (const nlohmann::json::parse_error& e) {
-        if (number == 1) break;  // a pretty-printed object spans lines: parse it whole below
-        throw std::runtime_error("stdin:" + std::to_string(number) + ": " + e.what());
-      }
+      const nlohmann::json value = nlohmann::json::parse(line, nullptr, false);
+      if (value.is_discarded() && lines.empty()) break;  // pretty-printed: parse it whole below
+      if (!value.is_object())
+        throw std::runtime_error("stdin:" + std::to_string(number) + ": not a JSON object: " +
+                                 kWhatEvalReads);
+      lines.push_back(value);
     }
-    if (lines.size() == 1 && !lines[0].contains("type")) {
-      const nlohmann::json& input = lines[0];
-      params = input.value("params", nlohmann::json());
-      return score(input.value("take", "stdin"), segments_from_json(input),
-                   input.at("frames").get<int>(), input.value("fps", kCmuFps), truth);
-    }
-    const auto end = std::find_if(lines.begin(), lines.end(), [](const nlohmann::json& j) {
-      return j.value("type", "") == "end";
-    });
-    if (end == lines.end())
-      throw std::runtime_error("stdin: no segmentation object and no 'end' event: eval reads "
-                               "the JSON of `segment` or the JSON Lines of `stream`");
-    params = end->value("params", nlohmann::json());
-    const double fps = end->value("fps", kCmuFps);
-    nlohmann::json row = score(end->value("take", "stdin"), segments_from_json(*end),
-                               end->at("frames").get<int>(), fps, truth);
-    row["delay"] = {{"provisional", delay_summary(lines, "provisional", fps)},
-                    {"refined", delay_summary(lines, "refined", fps)}};
-    return row;
+    if (!lines.empty()) return lines;
+    std::string rest((std::istreambuf_iterator<char>(std::cin)), {});
+    const nlohmann::json whole = nlohmann::json::parse(line + '\n' + rest, nullptr, false);
+    if (!whole.is_object())
+      throw std::runtime_error("stdin: not a JSON object: " + std::string(kWhatEvalReads));
+    return {whole};
   }
 
+  struct StdinSegmentation {
+    std::string take;
+    std::vector<Interval> segments;
+    int frames = 0;
+    double fps = kCmuFps;
+  };
+
+  /// A segmentation object or `end` event, its fields checked: errors name stdin and the field.
+  static StdinSegmentation read_segmentation(const nlohmann::json& object) {
+    try {
+      StdinSegmentation input;
+      const nlohmann::json take = object.value("take", nlohmann::json("stdin"));
+      if (!take.is_string()) throw std::invalid_argument("take must be a string");
+      input.take = take.get<std::string>();
+      if (!object.contains("frames")) throw std::invalid_argument("no \"frames\" count");
+      input.frames = frame_from_json(object["frames"], "frames", 1);
+      const nlohmann::json fps = object.value("fps", nlohmann::json(kCmuFps));
+      if (!fps.is_number() || !(fps.get<double>() > 0) || fps.get<double>() > kMaxFrameRate)
+        throw std::invalid_argument("fps must be a frame rate above 0 and at most " +
+                                    std::to_string(static_cast<int>(kMaxFrameRate)) + ", got " +
+                                    json_text(fps));
+      input.fps = fps.get<double>();
+      input.segments = segments_from_json(object);
+      return input;
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("stdin: ") + e.what());
+    }
+  }
   /// Delays in the take's frames, and in seconds at its `fps`.
   static nlohmann::json delay_summary(const std::vector<nlohmann::json>& events,
                                       const std::string& type, double fps) {
@@ -234,19 +282,29 @@ struct EvalCommand {
     int revisions = 0;
     for (const auto& e : events) {
       if (e.value("type", "") != type) continue;
-      if (!seen.insert(e.at("id").get<int>()).second) {
+      if (!seen.insert(event_field(e, "id")).second) {
         ++revisions;
         continue;
       }
-      delays.push_back(e.at("emitted_at").get<int>() - e.at("frame").get<int>());
+      delays.push_back(event_field(e, "emitted_at") - event_field(e, "frame"));
     }
     if (delays.empty()) return {{"count", 0}};
     const int median = percentile(delays, 0.5), p90 = percentile(delays, 0.9);
     const int max = *std::max_element(delays.begin(), delays.end());
-    return {{"count", delays.size()},     {"revisions", revisions},
-            {"median_frames", median}, {"p90_frames", p90},
-            {"max_frames", max},          {"median_s", median / fps},
-            {"p90_s", p90 / fps},         {"max_s", max / fps}};
+    return {{"count", delays.size()}, {"revisions", revisions}, {"median_frames", median},
+            {"p90_frames", p90},      {"max_frames", max},      {"median_s", median / fps},
+            {"p90_s", p90 / fps},     {"max_s", max / fps}};
+  }
+
+  /// A boundary event's frame number or id, checked as read_segmentation checks its fields.
+  static int event_field(const nlohmann::json& event, const std::string& key) {
+    try {
+      if (!event.contains(key)) throw std::invalid_argument("no \"" + key + "\"");
+      return frame_from_json(event[key], key);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("stdin: a " + event.value("type", std::string()) +
+                               " event: " + e.what());
+    }
   }
 
   void run() const {
@@ -262,7 +320,7 @@ struct EvalCommand {
         rows.push_back(score_take(entry.take, entry.truth));
     }
     if (format == "json") {
-      std::cout << nlohmann::json{{"takes", rows}, {"params", params}}.dump(2) << '\n';
+      std::cout << json_text(nlohmann::json{{"takes", rows}, {"params", params}}, 2) << '\n';
     } else {
       print_table(rows, tolerance);
     }
@@ -270,8 +328,11 @@ struct EvalCommand {
 };
 
 nlohmann::json event_json(const BoundaryEvent& e) {
-  return {{"type", to_string(e.type)}, {"id", e.id}, {"frame", e.frame},
-          {"emitted_at", e.emitted_at}, {"pending", {e.pending.start, e.pending.end}}};
+  return {{"type", to_string(e.type)},
+          {"id", e.id},
+          {"frame", e.frame},
+          {"emitted_at", e.emitted_at},
+          {"pending", {e.pending.start, e.pending.end}}};
 }
 
 struct StreamCommand {
@@ -297,11 +358,12 @@ struct StreamCommand {
     StreamingSegmenter segmenter_stream(loaded.skeleton, at_frame_rate(stream, loaded.fps));
     for (int t = 0; t < loaded.motion.frames(); ++t) {
       const Frame frame{loaded.motion.channels.row(t).data(), t, t / loaded.fps};
-      for (const BoundaryEvent& e : segmenter_stream.push(frame)) std::cout << event_json(e).dump() << '\n';
+      for (const BoundaryEvent& e : segmenter_stream.push(frame))
+        std::cout << json_text(event_json(e)) << '\n';
     }
     for (const BoundaryEvent& e : segmenter_stream.finish()) {
       if (e.type != EventType::end) {
-        std::cout << event_json(e).dump() << '\n';
+        std::cout << json_text(event_json(e)) << '\n';
         continue;
       }
       std::cout << sinks::end_line({loaded.name, segmenter_stream.frames(), loaded.fps,

@@ -10,6 +10,7 @@
 
 #include "mocapseg/evaluation.hpp"
 #include "mocapseg/percentile.hpp"
+#include "mocapseg/report.hpp"
 #include "mocapseg/segmenter.hpp"
 #include "mocapseg/stability.hpp"
 #include "options.hpp"
@@ -154,10 +155,10 @@ struct StabilityCommand {
     c->add_option("--methods", methods, "change detectors, comma-separated")
         ->delimiter(',')->capture_default_str();
     c->add_option("--step", stability.step, "frames between prefixes")
-        ->check(kPositive)->capture_default_str();
+        ->check(kPositiveFrames)->capture_default_str();
     c->add_option("--tolerance", stability.tolerance,
                   "a prefix's change this close to a whole-take one is that change, frames")
-        ->check(kNonNegative)->capture_default_str();
+        ->check(kFrames)->capture_default_str();
     c->add_option("--format", format, "table | json")
         ->check(CLI::IsMember({"table", "json"}))->capture_default_str();
     c->callback([this] { run(); });
@@ -196,8 +197,9 @@ struct StabilityCommand {
       }
     }
     if (format == "json")
-      std::cout << nlohmann::json{{"step", stability.step}, {"tolerance", stability.tolerance},
-                                  {"takes", takes}}.dump()
+      std::cout << json_text(nlohmann::json{{"step", stability.step},
+                                            {"tolerance", stability.tolerance},
+                                            {"takes", takes}})
                 << '\n';
   }
 };

@@ -1,20 +1,36 @@
 #include "options.hpp"
 
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 namespace mocapseg::cli {
 
-CLI::Validator at_least(double low, bool strict) {
-  const std::string bound = CLI::detail::to_string(low);
+namespace {
+
+/// A bound as the user would write it: 1048576, not 1.04858e+06.
+std::string bound_text(double bound) {
+  std::ostringstream text;
+  text << std::setprecision(15) << bound;
+  return text.str();
+}
+
+}  // namespace
+
+CLI::Validator at_least(double low, bool strict, double high, const std::string& name) {
+  const std::string floor = std::string(strict ? "above " : "at least ") + bound_text(low);
+  const std::string range = floor + (std::isinf(high) ? "" : " and at most " + bound_text(high));
   return CLI::Validator(
       [=](std::string& value) -> std::string {
         double number = 0;
-        const bool read = CLI::detail::lexical_cast(value, number);
-        if (read && (strict ? number > low : number >= low)) return {};
-        return std::string(strict ? "must be above " : "must be at least ") + bound + ", got " +
-               value;
+        if (!CLI::detail::lexical_cast(value, number) || std::isnan(number))
+          return "must be a number " + range + ", got " + value;
+        if (number > high) return "must be at most " + bound_text(high) + ", got " + value;
+        if (std::isinf(number)) return "must be finite, got " + value;
+        if (strict ? number > low : number >= low) return {};
+        return "must be " + floor + ", got " + value;
       },
-      strict ? "POSITIVE" : "NONNEGATIVE");
+      !name.empty() ? name : strict ? "POSITIVE" : "NONNEGATIVE");
 }
 
 void add_take_files(CLI::App& command, TakeOptions& take) {
@@ -25,7 +41,7 @@ void add_take_files(CLI::App& command, TakeOptions& take) {
   command.add_option("--fps", take.fps,
                      "the take's capture rate (0 = the file's: a BVH's Frame Time, 120 for AMC); "
                      "frame-count parameters are 120-fps frames, scaled to it")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(at_least(0.0, false, kMaxFrameRate))->capture_default_str();
 }
 
 void add_take_options(CLI::App& command, TakeOptions& take) {
@@ -39,23 +55,23 @@ namespace {
 /// Barbic et al.'s PCA and PPCA parameters (barbic.hpp), --pca-* and --ppca-*.
 void add_barbic_options(CLI::App& c, BarbicPcaParams& pca, BarbicPpcaParams& ppca) {
   c.add_option("--pca-k", pca.initial_frames, "pca: frames that fix the dimension r")
-      ->check(CLI::Range(2, 1 << 24))->capture_default_str();
+      ->check(CLI::Range(2, kMaxDurationFrames))->capture_default_str();
   c.add_option("--pca-tau", pca.tau, "pca: variance fraction the r directions keep")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(kFraction)->capture_default_str();
   c.add_option("--pca-lag", pca.lag, "pca: l of the error derivative e_i - e_{i-l}, frames")
-      ->check(CLI::Range(1, 1 << 24))->capture_default_str();
+      ->check(CLI::Range(1, kMaxDurationFrames))->capture_default_str();
   c.add_option("--pca-k-sigma", pca.k_sigma, "pca: cut at this many standard deviations")
       ->check(kNonNegative)->capture_default_str();
   c.add_option("--pca-i0", pca.first_test, "pca: frames of a segment before the first test")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--ppca-k", ppca.initial_frames, "ppca: frames of the first model")
-      ->check(CLI::Range(2, 1 << 24))->capture_default_str();
+      ->check(CLI::Range(2, kMaxDurationFrames))->capture_default_str();
   c.add_option("--ppca-t", ppca.window, "ppca: frames scored after the model")
-      ->check(CLI::Range(2, 1 << 24))->capture_default_str();
+      ->check(CLI::Range(2, kMaxDurationFrames))->capture_default_str();
   c.add_option("--ppca-step", ppca.step, "ppca: frames the model grows by")
-      ->check(CLI::Range(1, 1 << 24))->capture_default_str();
+      ->check(CLI::Range(1, kMaxDurationFrames))->capture_default_str();
   c.add_option("--ppca-tau", ppca.tau, "ppca: variance fraction the r directions keep")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(kFraction)->capture_default_str();
   c.add_option("--ppca-r-fraction", ppca.peak_fraction,
                "ppca: a peak of H rises and falls this fraction of its range since the last cut")
       ->check(kNonNegative)->capture_default_str();
@@ -80,16 +96,16 @@ void SegmenterOptions::add_to(CLI::App& c) {
       ->check(kNonNegative)->capture_default_str();
   c.add_option("--shrinkage", p.divergence.shrinkage,
                "divergence: covariance shrinkage towards the diagonal")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(kFraction)->capture_default_str();
   c.add_option("--before", p.recurrence.before, "recurrence: frames of the window before")
-      ->capture_default_str()->check(kPositive);
+      ->capture_default_str()->check(kPositiveFrames);
   c.add_option("--after", p.recurrence.after, "recurrence: frames of the window after (look-ahead)")
-      ->capture_default_str()->check(kPositive);
+      ->capture_default_str()->check(kPositiveFrames);
   c.add_option("--sample-step", p.recurrence.step, "recurrence: compare every Nth frame's pose")
-      ->capture_default_str()->check(kPositive);
+      ->capture_default_str()->check(kPositiveFrames);
   c.add_option("--exclusion", p.recurrence.exclusion,
                "recurrence: frames apart before two poses of one window are neighbours")
-      ->capture_default_str()->check(kNonNegative);
+      ->capture_default_str()->check(kFrames);
   c.add_option("--path-exclusion", p.recurrence.path_exclusion,
                "recurrence: path length (radians and metres) the motion must cover between two "
                "poses of one window before they are neighbours (0: time alone)")
@@ -102,43 +118,43 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--confirmation", p.recurrence.confirmation,
                "recurrence: frames with no higher score before a stream refines a peak (0: when "
                "final, min-segment - 1)")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--pending", p.recurrence.pending,
                "recurrence: frames either side of a peak that refinement may move it")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--pending-before", p.recurrence.pending_before,
                "recurrence: frames before a peak its pending region may reach back (0 = --pending)")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--q", p.ccf.ppca.q, "PPCA principal directions kept (eq. 11)")
       ->check(CLI::Range(1, kFeatureDims - 1))->capture_default_str();
   c.add_option("--scatter-over-frames", p.ccf.ppca.scatter_over_frames,
                "divide eq. (8)'s A^T A by the frame count")->capture_default_str();
   c.add_option("--sigma", p.ccf.sigma, "Gaussian smoothing sigma, frames (eq. 13)")
-      ->check(kPositive)->capture_default_str();
+      ->check(kPositiveFrames)->capture_default_str();
   c.add_option("--ppca-window", p.ccf.ppca_window, "paper: frames of the sliding PPCA")
-      ->check(CLI::Range(24, 1 << 20))->capture_default_str();
+      ->check(CLI::Range(24, kMaxDurationFrames))->capture_default_str();
   c.add_option("--normalise-window", p.ccf.normalise_window,
                "paper: frames whose CCF range sets the [0, 180] normalisation")
-      ->check(kPositive)->capture_default_str();
+      ->check(kPositiveFrames)->capture_default_str();
   c.add_option("--resolve-every", p.ccf.resolve_every,
                "paper: frames between re-solves of the sliding PPCA's eigenvectors")
-      ->check(kPositive)->capture_default_str();
+      ->check(kPositiveFrames)->capture_default_str();
   c.add_option("--tval", p.coarse.tval, "coarse-segmentation threshold on [0, 180]")
       ->check(kNonNegative)->capture_default_str();
   c.add_option("--run-test", run_test_, "coarse test: std | deviation | literal")
       ->capture_default_str();
   c.add_option("--min-segment", p.coarse.min_segment, "shortest segment, frames")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--hysteresis", p.coarse.hysteresis, "extremum confirmation on [0, 180]")
       ->check(kNonNegative)->capture_default_str();
   c.add_option("--pair-gap", p.regions.pair_gap, "pair angle/distance boundaries within, frames")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--keep-unpaired", p.regions.keep_unpaired,
                "keep boundaries only one feature set finds")->capture_default_str();
   c.add_option("--refine", refine_, "pending-region refinement: halves | likelihood | nearest | none")
       ->capture_default_str();
   c.add_option("--components", p.refine.gmm.components, "GMM components M")
-      ->check(kPositive)->capture_default_str();
+      ->check(CLI::Range(1, 100))->capture_default_str();
   c.add_option("--gmm-iterations", p.refine.gmm.max_iterations, "EM iterations at most")
       ->check(kPositive)->capture_default_str();
   c.add_option("--gmm-tolerance", p.refine.gmm.tolerance, "EM stop: mean log-likelihood gain")
@@ -146,13 +162,14 @@ void SegmenterOptions::add_to(CLI::App& c) {
   c.add_option("--covariance-floor", p.refine.gmm.covariance_floor,
                "refinement's GMM covariance floor, relative to the data variance")
       ->check(kNonNegative)->capture_default_str();
-  c.add_option("--seed", p.refine.gmm.seed, "k-means++ seed")->capture_default_str();
+  c.add_option("--seed", p.refine.gmm.seed, "k-means++ seed")
+      ->check(kNonNegative)->capture_default_str();
   c.add_option("--gmm-context", p.refine.context,
                "confidence-region frames nearest the pending region that train a GMM (0 = all)")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--split-motion-lag", p.refine.motion_lag,
                "nearest split: compare each pose with its change over this many frames (0 = poses only)")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   c.add_option("--split-motion-weight", p.refine.motion_weight,
                "nearest split: the weight of that change beside the pose")
       ->check(kNonNegative)->capture_default_str();
@@ -164,7 +181,7 @@ void SegmenterOptions::add_to(CLI::App& c) {
       ->check(kNonNegative)->capture_default_str();
   c.add_option("--divergence-step", p.verify.sample_step,
                "the merge's GMMs fit every Nth frame of each segment")
-      ->check(kPositive)->capture_default_str();
+      ->check(kPositiveFrames)->capture_default_str();
   c.add_option("--min-novelty", p.verify.min_novelty,
                "keep a boundary only where the recurrence score reaches this nearby (0 = off)")
       ->check(kNonNegative)->capture_default_str();
@@ -188,17 +205,17 @@ void add_stream_options(CLI::App& command, StreamParams& stream) {
       "frames of features kept for refinement; at least what refining a boundary models (" +
       std::to_string(minimum_history(StreamParams{})) + " with the defaults at 120 fps)";
   command.add_option("--history", stream.history, history_help)
-      ->check(CLI::Range(1, 1 << 24))->capture_default_str();
+      ->check(CLI::Range(1, kMaxDurationFrames))->capture_default_str();
   command.add_option("--stable-frames", stream.stable_frames,
                      "S: frames without a new boundary before refining (0 = --min-segment)")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   command.add_option("--min-side", stream.min_side,
                      "L: frames each side needs before refining, the right then again at "
                      "--gmm-context (0 = --min-segment)")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
   command.add_option("--refine-delay", stream.refine_delay,
                      "frames from deciding a refinement to its event")
-      ->check(kNonNegative)->capture_default_str();
+      ->check(kFrames)->capture_default_str();
 }
 
 void report_clipped_refinements(std::ostream& out, const std::string& name, std::uint64_t clipped,

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -12,13 +13,21 @@
 
 namespace mocapseg::cli {
 
-/// A number at least `low` (and above it when `strict`), its error saying so in those words:
-/// CLI11's NonNegativeNumber and PositiveNumber print their range's upper end, the largest
-/// double written out in full.
-CLI::Validator at_least(double low, bool strict);
-/// Numbers of 0 and more, and above 0: the checks of counts, durations and rates.
+/// A finite number at least `low` (and above it when `strict`) and at most `high`, its error
+/// saying so in those words: CLI11's NonNegativeNumber and PositiveNumber print their range's
+/// upper end, the largest double written out in full, and its Range lets NaN through.
+/// `name` is what --help shows after the type.
+CLI::Validator at_least(double low, bool strict, double high = HUGE_VAL,
+                        const std::string& name = "");
+/// Numbers of 0 and more, and above 0: the checks of counts, thresholds and rates.
 inline const CLI::Validator kNonNegative = at_least(0.0, false);
 inline const CLI::Validator kPositive = at_least(0.0, true);
+/// A frame-count parameter: a duration of 0 or more (above 0) frames, at most
+/// kMaxDurationFrames.
+inline const CLI::Validator kFrames = at_least(0.0, false, kMaxDurationFrames, "FRAMES");
+inline const CLI::Validator kPositiveFrames = at_least(0.0, true, kMaxDurationFrames, "FRAMES");
+/// A fraction, from 0 to 1.
+inline const CLI::Validator kFraction = at_least(0.0, false, 1.0, "FRACTION");
 /// A power of two (a ring's capacity).
 inline const CLI::Validator kPowerOfTwo(
     [](std::string& value) -> std::string {

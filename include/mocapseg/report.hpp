@@ -23,7 +23,20 @@ namespace mocapseg {
 void write_segments_csv(std::ostream& out, const std::string& take,
                         const std::vector<Interval>& segments);
 
-/// Reads the "segments" array of a segmentation JSON object back (for `mocapseg eval`).
+/// Reads the "segments" array of a segmentation JSON object back (for `mocapseg eval`). Throws
+/// std::invalid_argument naming the entry that is not {"start": s, "end": e} of frame numbers.
 [[nodiscard]] std::vector<Interval> segments_from_json(const nlohmann::json& object);
+
+/// `value` as a frame number or count: a whole number from `low` that an int holds. Throws
+/// std::invalid_argument saying what `what` is and what it got.
+[[nodiscard]] int frame_from_json(const nlohmann::json& value, const std::string& what,
+                                  int low = 0);
+
+/// `json` as text, with any invalid UTF-8 (a take named by a file or a capture system's
+/// trigger) replaced rather than thrown on: every JSON output goes through it.
+template <class Json>
+[[nodiscard]] std::string json_text(const Json& json, int indent = -1) {
+  return json.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
 
 }  // namespace mocapseg

@@ -8,8 +8,19 @@ namespace mocapseg {
 /// Frames per second of every CMU take (12 Vicon MX-40 cameras at 120 Hz).
 inline constexpr double kCmuFps = 120.0;
 
+/// The longest duration one frame-count parameter may name, 2^20 frames (2.4 h at 120 fps), and
+/// the highest capture rate a take may have, 10 kHz (above any optical or inertial system's).
+/// Together they keep every parameter scaled to a take's rate, and the sums of a few dozen of
+/// them that the stream's history needs, within an int.
+inline constexpr int kMaxDurationFrames = 1 << 20;
+inline constexpr double kMaxFrameRate = 10000.0;
+
 /// Throws std::invalid_argument unless `fps` is a frame rate: positive and finite.
 void check_frame_rate(double fps);
+
+/// Throws std::invalid_argument when a frame-count parameter names more than
+/// kMaxDurationFrames (or is not a number): at_frame_rate checks each before scaling it.
+void require_duration(double frames);
 
 /// `frame` (a frame number or a count of frames) at `from_fps` as the frame at the same time at
 /// `to_fps`, rounded to the nearest. Throws as check_frame_rate, and std::invalid_argument when

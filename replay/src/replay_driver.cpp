@@ -54,6 +54,13 @@ RecordedTake read_bvh_take(const TakeFiles& files) {
     bvh.motion.channels.conservativeResize(files.frames, Eigen::NoChange);
   RecordedTake take;
   take.fps = bvh.fps();
+  if (take.fps > kMaxFrameRate && files.fps == 0) {
+    std::ostringstream message;
+    message << files.bvh << ": Frame Time " << bvh.layout.frame_time << " s is " << take.fps
+            << " frames per second, above the " << kMaxFrameRate
+            << " a take may have; give the take's rate with --fps";
+    throw std::invalid_argument(message.str());
+  }
   take.skeleton = std::move(bvh.skeleton);
   take.motion = std::move(bvh.motion);
   take.bvh_layout = std::move(bvh.layout);

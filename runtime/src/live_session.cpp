@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mocapseg/frame_source.hpp"
+#include "mocapseg/report.hpp"
 #include "mocapseg/sinks/event_line.hpp"
 
 namespace mocapseg::runtime {
@@ -177,7 +178,7 @@ void LiveSession::write_take_files() {
 
 void LiveSession::publish_error(const std::string& what) {
   fanout_.publish(sinks::OutgoingEvent{
-      0, nlohmann::json{{"type", "error"}, {"take", options_.take}, {"what", what}}.dump()});
+      0, json_text(nlohmann::json{{"type", "error"}, {"take", options_.take}, {"what", what}})});
 }
 
 void LiveSession::update_clips(bool at_end) {
@@ -213,8 +214,10 @@ void LiveSession::publish_dropped() {
   if (dropped == dropped_reported_) return;
   dropped_reported_ = dropped;
   fanout_.publish(sinks::OutgoingEvent{
-      0, nlohmann::json{{"type", "dropped"}, {"take", options_.take}, {"frames", dropped},
-                        {"at_frame", segmenter_.frames()}}.dump()});
+      0, json_text(nlohmann::json{{"type", "dropped"},
+                                  {"take", options_.take},
+                                  {"frames", dropped},
+                                  {"at_frame", segmenter_.frames()}})});
 }
 
 }  // namespace mocapseg::runtime

@@ -7,15 +7,6 @@
 
 namespace mocapseg::sinks {
 
-namespace {
-
-// replace: a take name with invalid UTF-8 must not throw on the segmenter's thread.
-std::string dump(const nlohmann::ordered_json& j) {
-  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
-}
-
-}  // namespace
-
 std::string event_line(const BoundaryEvent& event, const std::string& take, double emitted_wall_s,
                        std::uint64_t seq) {
   if (event.type == EventType::end)
@@ -31,7 +22,7 @@ std::string event_line(const BoundaryEvent& event, const std::string& take, doub
   j["take"] = take;
   j["captured_at"] = event.captured_at;
   j["emitted_wall"] = emitted_wall_s;
-  return dump(j);
+  return json_text(j);  // a take name with invalid UTF-8 must not throw on the segmenter's thread
 }
 
 std::string end_line(const TakeEnd& end) {
@@ -43,7 +34,7 @@ std::string end_line(const TakeEnd& end) {
   j["dropped"] = end.dropped;
   j["segments"] = segments_json(end.segments);
   j["params"] = end.params;
-  return dump(j);
+  return json_text(j);  // a take name with invalid UTF-8 must not throw on the segmenter's thread
 }
 
 std::string stamp_seq(std::string line, std::uint64_t seq) {

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <string_view>
 #include <system_error>
 
@@ -68,18 +69,47 @@ std::size_t for_each_line(const std::string& data, F&& f) {
   }
 }
 
+/// Throws std::runtime_error unless `path` is missing or a regular file: a device or a FIFO
+/// would be read for ever (/dev/zero) or block, and no log can be appended to it.
+void require_regular_file(const std::string& path) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw std::runtime_error("event log " + path + " is not a regular file");
+}
+
+/// Throws std::runtime_error unless `data`, a file's bytes, is empty or an event log: its first
+/// line, complete or torn, one that this sink wrote. Anything else is some other file, which
+/// appending (and cutting its last line as torn) would damage.
+void require_event_log(const std::string& path, const std::string& data) {
+  if (data.empty()) return;
+  const std::size_t newline = data.find('\n');
+  const bool ours = newline == std::string::npos
+                        ? data.starts_with("{\"seq\":")
+                        : line_seq(std::string_view(data).substr(0, newline)) != 0;
+  if (!ours)
+    throw std::runtime_error(path +
+                             ":1: not a line of a mocapseg event log; --events appends to "
+                             "its own logs only (give a new file)");
+}
+
 }  // namespace
 
 EventLogSink::EventLogSink(std::string path, EventLogOptions options)
     : path_(std::move(path)), options_(options) {
+  require_regular_file(path_);
   if (const auto folder = std::filesystem::path(path_).parent_path(); !folder.empty())
     std::filesystem::create_directories(folder);
-  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw_errno("cannot open event log " + path_);
   const std::string data = slurp(path_);
+  require_event_log(path_, data);
   std::uint64_t last = 0;
   const std::size_t complete =
       for_each_line(data, [&](std::string_view, std::uint64_t seq) { last = std::max(last, seq); });
+  if (last == std::numeric_limits<std::uint64_t>::max())
+    throw std::runtime_error(path_ +
+                             ": the log's last seq is the largest there is; give a new file");
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw_errno("cannot open event log " + path_);
   if (complete < data.size()) {
     // A torn last line from a crash: appending after it would glue the next event onto it and lose
     // that one too, so cut it off (it was lost either way).

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mocapseg/report.hpp"
+
 namespace mocapseg::sinks {
 
 namespace {
@@ -17,6 +19,29 @@ bool write_file(const std::string& path, const std::function<void(std::ostream&)
   write(file);
   file.close();
   return !file.fail();
+}
+
+/// Writes `path` whole or not at all: into `<path>.partial`, renamed over `path` once complete,
+/// so that a tool watching the folder never reads half a file and a failed write (a full disk)
+/// leaves the previous version, not an empty one. Throws std::runtime_error naming `path` and
+/// `what` it is.
+void write_whole_file(const std::string& path, const std::string& what,
+                      const std::function<void(std::ostream&)>& write) {
+  const std::string partial = path + ".partial";
+  const bool written = write_file(partial, write);
+  std::error_code renamed;
+  if (written) std::filesystem::rename(partial, path, renamed);
+  if (!written || renamed) {
+    std::filesystem::remove(partial, renamed);
+    throw std::runtime_error(path + ": cannot write the " + what);
+  }
+}
+
+/// Where a file of the take goes: `take` made a file name (take_file_name), so that a name
+/// from a flag or a capture system's trigger cannot reach outside `folder`.
+std::string take_path(const std::string& folder, const std::string& take,
+                      const std::string& suffix) {
+  return (std::filesystem::path(folder) / (take_file_name(take) + suffix)).string();
 }
 
 }  // namespace
@@ -37,12 +62,12 @@ std::string sidecar_json(const std::string& take, double fps,
   for (std::size_t i = 0; i < segments.size(); ++i)
     list.push_back({{"segment", i}, {"start", segments[i].start}, {"end", segments[i].end},
                     {"status", "final"}, {"revision", 1}});
-  return nlohmann::json{{"take", take},
-                        {"fps", fps},
-                        {"frames", "0-based, start and end inclusive"},
-                        {"segments", list},
-                        {"params", params}}
-             .dump(2) +
+  return json_text(nlohmann::json{{"take", take},
+                                  {"fps", fps},
+                                  {"frames", "0-based, start and end inclusive"},
+                                  {"segments", list},
+                                  {"params", params}},
+                   2) +
          '\n';
 }
 
@@ -59,16 +84,15 @@ std::string sidecar_csv(const std::string& take, double fps,
 void write_sidecars(const std::string& folder, const std::string& take, double fps,
                     const std::vector<Interval>& segments, const nlohmann::json& params) {
   std::filesystem::create_directories(folder);
-  const std::string base = (std::filesystem::path(folder) / take).string();
   struct Sidecar {
     std::string path, text;
   };
   const Sidecar sidecars[] = {
-      {base + ".segments.json", sidecar_json(take, fps, segments, params)},
-      {base + ".segments.csv", sidecar_csv(take, fps, segments)}};
+      {take_path(folder, take, ".segments.json"), sidecar_json(take, fps, segments, params)},
+      {take_path(folder, take, ".segments.csv"), sidecar_csv(take, fps, segments)}};
   for (const Sidecar& sidecar : sidecars)
-    if (!write_file(sidecar.path, [&sidecar](std::ostream& out) { out << sidecar.text; }))
-      throw std::runtime_error(sidecar.path + ": cannot write the sidecar");
+    write_whole_file(sidecar.path, "sidecar",
+                     [&sidecar](std::ostream& out) { out << sidecar.text; });
 }
 
 ClipFormat amc_clips(const Skeleton& skeleton) {
@@ -86,8 +110,7 @@ ClipFormat bvh_clips(BvhLayout layout) {
 
 std::string clip_path(const std::string& folder, const std::string& take,
                       const ClipFormat& format, std::size_t k) {
-  const std::string name = take + ".segment-" + std::to_string(k) + "." + format.extension;
-  return (std::filesystem::path(folder) / name).string();
+  return take_path(folder, take, ".segment-" + std::to_string(k) + "." + format.extension);
 }
 
 void require_clip_within(const std::string& take, Eigen::Index frames, const Interval& segment) {
@@ -99,14 +122,7 @@ void require_clip_within(const std::string& take, Eigen::Index frames, const Int
 
 void write_clip(const std::string& path, const ClipFormat& format,
                 const Eigen::Ref<const ChannelRows>& frames) {
-  const std::string partial = path + ".partial";
-  const bool written = write_file(partial, [&](std::ostream& out) { format.write(out, frames); });
-  std::error_code renamed;
-  if (written) std::filesystem::rename(partial, path, renamed);
-  if (!written || renamed) {
-    std::filesystem::remove(partial, renamed);
-    throw std::runtime_error(path + ": cannot write the clip");
-  }
+  write_whole_file(path, "clip", [&](std::ostream& out) { format.write(out, frames); });
 }
 
 std::vector<std::string> write_clips(const std::string& folder, const std::string& take,

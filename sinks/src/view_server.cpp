@@ -61,13 +61,8 @@ beast::string_view beast_view(std::string_view text) { return {text.data(), text
 /// Dividing by a whole number gives the double nearest the decimal, which prints short.
 double rounded(double value, double per_unit) { return std::round(value * per_unit) / per_unit; }
 
-std::string dump(const nlohmann::json& json) {
-  // replace: a take name with invalid UTF-8 must not throw on the io thread.
-  return json.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-}
-
 Message make_message(const nlohmann::json& json) {
-  return std::make_shared<const std::string>(dump(json));
+  return std::make_shared<const std::string>(json_text(json));
 }
 
 struct CurveSample {

@@ -28,7 +28,8 @@ namespace mocapseg::sinks {
 /// folder whatever its name, and the name needs no quoting in an HTTP header.
 [[nodiscard]] std::string take_file_name(std::string take);
 
-/// Writes <folder>/<take>.segments.json and .csv (creating the folder); throws
+/// Writes <folder>/<take>.segments.json and .csv (creating the folder), each named by
+/// take_file_name(take) and written whole or not at all, as write_clip writes a clip; throws
 /// std::runtime_error naming the file that cannot be written.
 void write_sidecars(const std::string& folder, const std::string& take, double fps,
                     const std::vector<Interval>& segments, const nlohmann::json& params);
@@ -43,7 +44,8 @@ struct ClipFormat {
 /// BVH files with the take's own hierarchy (write_bvh).
 [[nodiscard]] ClipFormat bvh_clips(BvhLayout layout);
 
-/// <folder>/<take>.segment-<k>.<ext>: segment k's clip (k from 0, the sidecars' segment number).
+/// <folder>/<take>.segment-<k>.<ext>: segment k's clip (k from 0, the sidecars' segment number),
+/// the take named by take_file_name(take).
 [[nodiscard]] std::string clip_path(const std::string& folder, const std::string& take,
                                     const ClipFormat& format, std::size_t k);
 
@@ -53,7 +55,8 @@ void require_clip_within(const std::string& take, Eigen::Index frames, const Int
 
 /// Writes `frames` (one segment's, renumbered from 1) to `path`, the folder existing: first to
 /// <path>.partial, then renamed over `path`, so that a tool watching the folder never reads a
-/// half-written clip. Throws std::runtime_error naming the file when it cannot be written.
+/// half-written clip, and a failed write leaves the clip's previous version. Throws
+/// std::runtime_error naming the file when it cannot be written.
 void write_clip(const std::string& path, const ClipFormat& format,
                 const Eigen::Ref<const ChannelRows>& frames);
 
