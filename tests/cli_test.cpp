@@ -707,6 +707,17 @@ TEST(Cli, ATakeNameThatIsNotUtf8StillGetsItsJson) {
   std::filesystem::remove_all(folder);
 }
 
+// An SVG that cannot be written is an error naming it, after the segmentation went out.
+TEST(Cli, AFigureThatCannotBeWrittenKeepsTheSegmentation) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const CliRun run = run_cli("segment " + take_args(testing::data_path("cmu/13_30.amc")) +
+                             " --frames 600 --format csv --svg /nonexistent/13_30.svg");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("take,segment,start,end,frames\n13_30,0,0,"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("/nonexistent/13_30.svg"), std::string::npos) << run.output;
+}
+
 // The README's figure is what the command it quotes draws today, byte for byte.
 TEST(Cli, TheReadmesFigureIsWhatItsCommandDraws) {
   MOCAPSEG_REQUIRE_SHARED_DATA();

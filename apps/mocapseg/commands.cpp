@@ -47,28 +47,32 @@ struct SegmentCommand {
     const LoadedTake loaded = load_take(take);
     const SegmenterParams params = segmenter.params();
     const Segmentation result = segment_take(loaded.features, at_frame_rate(params, loaded.fps));
-    if (!svg.empty()) {
-      PlotOptions plot;
-      plot.title = loaded.name + (result.score.size() > 0 ? ": detector score, " : ": ") +
-                   "angle and distance CCFs, regions and boundaries";
-      plot.fps = loaded.fps;
-      Truth labels;
-      if (!truth.empty()) {
-        labels = truth_at_rate(read_truth(truth, frame_at_120_fps(result.frames, loaded.fps)),
-                               result.frames, loaded.fps);
-        plot.truth = &labels;
-      }
-      if (result.score.size() > 0)  // the detector's own evidence, beside the CCFs
-        plot.extra.push_back({score_label(params.method), result.score, result.threshold});
-      write_svg_file(svg, result, plot);
-    }
+    // The segmentation first: a figure or a clip that cannot be written does not lose it.
     if (format == "csv") {
       write_segments_csv(std::cout, loaded.name, result.segments);
     } else {
       std::cout << json_text(segmentation_json(loaded.name, loaded.fps, result, to_json(params)))
                 << '\n';
     }
+    std::cout.flush();
+    if (!svg.empty()) write_figure(loaded, params.method, result);
     if (!clips.empty()) write_take_clips(clips, loaded, result.segments);
+  }
+
+  void write_figure(const LoadedTake& loaded, Method method, const Segmentation& result) const {
+    PlotOptions plot;
+    plot.title = loaded.name + (result.score.size() > 0 ? ": detector score, " : ": ") +
+                 "angle and distance CCFs, regions and boundaries";
+    plot.fps = loaded.fps;
+    Truth labels;
+    if (!truth.empty()) {
+      labels = truth_at_rate(read_truth(truth, frame_at_120_fps(result.frames, loaded.fps)),
+                             result.frames, loaded.fps);
+      plot.truth = &labels;
+    }
+    if (result.score.size() > 0)  // the detector's own evidence, beside the CCFs
+      plot.extra.push_back({score_label(method), result.score, result.threshold});
+    write_svg_file(svg, result, plot);
   }
 };
 
