@@ -1,9 +1,11 @@
 #include "mocapseg/acclaim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <optional>
+#include <sstream>
 
 #include "shortest_number.hpp"
 #include "text_lines.hpp"
@@ -41,6 +43,11 @@ int Skeleton::index_of(std::string_view bone_name) const {
 namespace {
 
 constexpr double kMetresPerInch = 0.0254;
+
+// A bone a kilometre long is no body's (CMU's longest is under 0.5 m), so a longer one comes from a
+// corrupt 'length' or ':units'. Refusing it at its line also keeps the features finite: forward
+// kinematics sums offsets and the features square distances, which overflow from about 1e154 m.
+constexpr double kMaxBoneMetres = 1000;
 
 Eigen::Matrix3d axis_rotation(char axis, double radians) {
   const Eigen::Vector3d unit = axis == 'X'   ? Eigen::Vector3d::UnitX()
@@ -136,6 +143,48 @@ class AsfParser {
     return {number(first), number(first + 1), number(first + 2)};
   }
 
+  /// Appends the current line's channels (its tokens after the first) to `dofs`; `expected`
+  /// names the valid ones for the message. A channel given twice would take two columns of a
+  /// frame for one rotation.
+  void append_dofs(std::vector<Dof>& dofs, const std::string& expected) const {
+    const auto& tokens = lines_.tokens();
+    for (std::size_t i = 1; i < tokens.size(); ++i) {
+      Dof dof{};
+      if (!parse_dof(tokens[i], dof))
+        fail("expected " + expected + ", got '" + std::string(tokens[i]) + "'");
+      if (std::find(dofs.begin(), dofs.end(), dof) != dofs.end())
+        fail("expected each channel once, got '" + std::string(tokens[i]) + "' twice");
+      dofs.push_back(dof);
+    }
+  }
+
+  /// The current 'direction' line's vector scaled to length 1.
+  Eigen::Vector3d unit_direction() const {
+    const Eigen::Vector3d direction = vector3(1);
+    const double norm = direction.stableNorm();  // no overflow at 1e200, no underflow at 1e-200
+    if (!(norm > 0)) {
+      const auto& tokens = lines_.tokens();
+      fail("expected a 'direction' that is not zero, got '" + std::string(tokens[1]) + " " +
+           std::string(tokens[2]) + " " + std::string(tokens[3]) + "'");
+    }
+    return direction / norm;
+  }
+
+  /// The current 'length' line's bone length, in file units: 0 or more, at most kMaxBoneMetres.
+  double bone_length() const {
+    const double length = number(1);
+    const std::string token(lines_.tokens()[1]);
+    if (length < 0) fail("expected a bone 'length' of 0 or more, got " + token);
+    const double metres = length * metres_per_unit();
+    if (metres > kMaxBoneMetres) {
+      std::ostringstream message;
+      message << "expected a bone 'length' of at most " << kMaxBoneMetres << " m, got " << token
+              << " (" << metres << " m)";
+      fail(message.str());
+    }
+    return length;
+  }
+
   /// Sections with free text: skip until the next line that starts a section.
   void skip_section() {
     while (lines_.peek_starts_section() == false && lines_.next()) {
@@ -165,13 +214,7 @@ class AsfParser {
       if (tokens.empty()) continue;
       if (tokens[0] == "order") {
         root.dofs.clear();
-        for (std::size_t i = 1; i < tokens.size(); ++i) {
-          Dof dof{};
-          if (!parse_dof(tokens[i], dof))
-            fail("expected a root channel (TX TY TZ RX RY RZ), got '" + std::string(tokens[i]) +
-                 "'");
-          root.dofs.push_back(dof);
-        }
+        append_dofs(root.dofs, "a root channel (TX TY TZ RX RY RZ)");
       } else if (tokens[0] == "axis") {
         if (tokens.size() < 2 || !is_axis_order(tokens[1]))
           fail("expected a root axis order such as 'XYZ'");
@@ -213,22 +256,21 @@ class AsfParser {
       if (key == "id") continue;
       if (key == "name") {
         if (tokens.size() < 2) fail("expected a bone name after 'name'");
+        // Two bones run together (an 'end' and 'begin' lost) would otherwise become the second.
+        if (!bone.name.empty())
+          fail("expected 'end' of bone '" + bone.name + "' before another 'name', got 'name " +
+               std::string(tokens[1]) + "'");
         bone.name = std::string(tokens[1]);
       } else if (key == "direction") {
-        direction = vector3(1);
+        direction = unit_direction();
       } else if (key == "length") {
-        length = number(1);
+        length = bone_length();
       } else if (key == "axis") {
         if (tokens.size() < 5 || !is_axis_order(tokens[4]))
           fail("expected 'axis <x> <y> <z> <order>' such as 'axis 0 0 20 XYZ'");
         bone.axis = ordered_rotation(tokens[4], vector3(1) * angle_scale());
       } else if (key == "dof") {
-        for (std::size_t i = 1; i < tokens.size(); ++i) {
-          Dof dof{};
-          if (!parse_dof(tokens[i], dof))
-            fail("expected a dof (rx ry rz tx ty tz l), got '" + std::string(tokens[i]) + "'");
-          bone.dofs.push_back(dof);
-        }
+        append_dofs(bone.dofs, "a dof (rx ry rz tx ty tz l)");
       } else if (key == "limits" || key[0] == '(') {
         continue;  // limits constrain an animator, not a reader: the motion is taken as recorded
       } else if (key == "bodymass" || key == "cofmass") {
@@ -242,7 +284,6 @@ class AsfParser {
     if (bone.name.empty()) throw ParseError(source_, begin_line, "bone has no 'name'");
     if (skeleton_.find(bone.name) >= 0)
       throw ParseError(source_, begin_line, "bone '" + bone.name + "' is defined twice");
-    if (direction.norm() > 0) direction.normalize();
     bone.offset = direction * length * metres_per_unit();
     skeleton_.bones.push_back(std::move(bone));
     begin_line_.push_back(begin_line);

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <numbers>
 #include <span>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "shortest_number.hpp"
 #include "text_lines.hpp"
@@ -136,15 +138,15 @@ class BvhParser {
 
   /// Reads "<name> {" after ROOT or JOINT and returns the new joint's index.
   int open_joint(int parent) {
-    const std::string_view name = required("a joint name");
-    for (const ParsedJoint& joint : joints_)
-      if (joint.name == name)
-        fail("joint '" + std::string(name) + "' is defined twice (first on line " +
-             std::to_string(joint.line) + ")");
     ParsedJoint joint;
-    joint.name = std::string(name);
+    joint.name = std::string(required("a joint name"));
     joint.parent = parent;
     joint.line = lines_.number();
+    // A map, not a search of joints_: a search per joint made 40,000 joints take seconds.
+    const auto [first, added] = joint_lines_.emplace(joint.name, joint.line);
+    if (!added)
+      fail("joint '" + joint.name + "' is defined twice (first on line " +
+           std::to_string(first->second) + ")");
     expect("{", " after joint '" + joint.name + "'");
     joints_.push_back(std::move(joint));
     return static_cast<int>(joints_.size()) - 1;
@@ -281,8 +283,11 @@ class BvhParser {
     return {};
   }
 
-  int add_bone(Skeleton& skeleton, Bone bone, int line) const {
-    if (skeleton.find(bone.name) >= 0)
+  /// Appends `bone` to `skeleton`, whose bone names are `names` (a set: Skeleton::find per bone
+  /// made 40,000 joints take seconds).
+  int add_bone(Skeleton& skeleton, std::unordered_set<std::string>& names, Bone bone,
+               int line) const {
+    if (!names.insert(bone.name).second)
       throw ParseError(source_, line, "two bones would be named '" + bone.name + "'");
     skeleton.bones.push_back(std::move(bone));
     return static_cast<int>(skeleton.bones.size()) - 1;
@@ -296,6 +301,7 @@ class BvhParser {
     skeleton.metres_per_unit = metres_per_unit_;
     skeleton.radians_per_unit = std::numbers::pi / 180.0;
     const std::span<const BvhBoneName> table = name_table();
+    std::unordered_set<std::string> names;
 
     std::vector<int> rotation_bone(joints_.size());  // where each joint's children hang
     for (std::size_t j = 0; j < joints_.size(); ++j) {
@@ -306,7 +312,7 @@ class BvhParser {
         Bone root;
         root.name = "root";
         root.dofs = reversed;
-        skeleton.bones.push_back(std::move(root));
+        add_bone(skeleton, names, std::move(root), joint.line);
         skeleton.root_position = joint.offset * metres_per_unit_;
         rotation_bone[0] = 0;
       } else {
@@ -315,14 +321,14 @@ class BvhParser {
         bone.name = asf.empty() ? joint.name + ".offset" : std::string(asf);
         bone.parent = rotation_bone[static_cast<std::size_t>(joint.parent)];
         bone.offset = joint.offset * metres_per_unit_;
-        segment = add_bone(skeleton, std::move(bone), joint.line);
+        segment = add_bone(skeleton, names, std::move(bone), joint.line);
         rotation_bone[j] = segment;
         if (!reversed.empty()) {
           Bone rotation;
           rotation.name = joint.name + ".rotation";
           rotation.parent = segment;
           rotation.dofs = reversed;
-          rotation_bone[j] = add_bone(skeleton, std::move(rotation), joint.line);
+          rotation_bone[j] = add_bone(skeleton, names, std::move(rotation), joint.line);
         }
       }
       take.joints.push_back({joint.name, joint.parent, segment});
@@ -333,7 +339,7 @@ class BvhParser {
                                 : joint.name + ".end" + (e == 0 ? "" : std::to_string(e + 1));
         end.parent = rotation_bone[j];
         end.offset = joint.end_sites[e] * metres_per_unit_;
-        add_bone(skeleton, std::move(end), joint.line);
+        add_bone(skeleton, names, std::move(end), joint.line);
       }
     }
     skeleton.number_channels();
@@ -369,6 +375,7 @@ class BvhParser {
   std::string source_;
   double metres_per_unit_;
   std::vector<ParsedJoint> joints_;  // file order: parents before children
+  std::unordered_map<std::string, int> joint_lines_;  // each joint's name: its ROOT/JOINT line
   int values_ = 0;                   // values per frame line
   int declared_ = 0;                 // 'Frames:'
   int frames_line_ = 0;

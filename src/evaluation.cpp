@@ -28,6 +28,8 @@ struct Line {
 std::string read_truth_text(const std::string& path) {
   try {
     return read_text_file(path);
+  } catch (const ParseError&) {
+    throw;  // not text: it already names the file and line
   } catch (const std::runtime_error&) {
     fail(path, 0, "expected a readable truth file");
   }
@@ -46,12 +48,15 @@ std::vector<Line> content_lines(const std::string& path, std::string_view text) 
   return content;
 }
 
-// Format B is recognised by shape, not by file name: a two-integer header (`86 01`) followed by a
-// line whose first token is a word. A format-A file of exactly two labels has no second line.
+// Format B is recognised by shape, not by file name: a `subject trial` header of two integers,
+// told by its trial's two digits (CMU numbers trials from 01, as in `86 01`) even with no segment
+// line after it, or by the `<label> a b c` line after it. A format-A file of two labels (`86 1`)
+// has neither; one whose second label has two digits reads as a header (it would be a 0.2 s take).
 bool is_format_b(const std::vector<Line>& lines) {
   const auto& header = lines.front().tokens;
   if (header.size() != 2 || !parse_int(header[0]) || !parse_int(header[1])) return false;
-  return lines.size() > 1 && !parse_int(lines[1].tokens.front());
+  const bool cmu_trial = header[1].size() >= 2;
+  return cmu_trial || (lines.size() > 1 && !parse_int(lines[1].tokens.front()));
 }
 
 /// Builds a Truth covering [0, frames) from segment starts (increasing, all > 0), one label per
@@ -82,8 +87,10 @@ Truth read_format_a(const std::string& path, const std::vector<Line>& lines, int
   std::vector<int> ids;
   for (std::string_view token : line.tokens) {
     const auto id = parse_int(token);
-    if (!id) {
-      fail(path, line.number, "expected integer label ids, got '" + std::string(token) + "'");
+    if (!id || *id < 1) {
+      fail(path, line.number,
+           "expected a positive integer label id for entry " + std::to_string(ids.size() + 1) +
+               ", got '" + std::string(token) + "'");
     }
     ids.push_back(*id);
   }
@@ -128,6 +135,11 @@ RowB parse_row_b(const std::string& path, const Line& line) {
 }
 
 Truth read_format_b(const std::string& path, const std::vector<Line>& lines, int frames) {
+  if (lines.size() == 1) {
+    fail(path, lines.front().number,
+         "expected `<label> a b c` segment lines after the `subject trial` header, got none: the "
+         "file has no segments");
+  }
   std::vector<RowB> rows;
   for (std::size_t i = 1; i < lines.size(); ++i) {  // after the header
     RowB row = parse_row_b(path, lines[i]);
@@ -136,7 +148,7 @@ Truth read_format_b(const std::string& path, const std::vector<Line>& lines, int
     }
     rows.push_back(std::move(row));
   }
-  const RowB& end = rows.back();  // is_format_b saw at least one row
+  const RowB& end = rows.back();
   if (end.a != end.b || end.b != end.c) {
     fail(path, lines.back().number, "expected a = b = c = frame count on the last line");
   }

@@ -1,27 +1,73 @@
 // Line-by-line tokenizer for the text formats (ASF, AMC, BVH, truth files): tolerates CRLF and
-// LF, counts lines for error messages, and can look one line ahead; and the token parsers the
-// readers share.
+// LF, counts lines for error messages, and can look one line ahead; the file reader that refuses
+// what is not text; and the token parsers the readers share.
 #pragma once
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "mocapseg/acclaim.hpp"
+
 namespace mocapseg {
 
-/// A whole file as text; throws std::runtime_error naming the path when it cannot be opened.
+/// The longest line a reader takes: a real ASF, AMC or BVH line is under 10 KB (a BVH frame line
+/// of a few hundred joints a few KB), so a longer one means the file is not text (/dev/zero, an
+/// image), and refusing it bounds what reading such a file holds in memory.
+inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
+/// Counts the lines of a file as its bytes arrive and refuses, at the line they occur on, what no
+/// text file holds: a NUL byte, or a line longer than kMaxLineBytes.
+class TextCheck {
+ public:
+  explicit TextCheck(const std::string& path) : path_(path) {}
+
+  void scan(std::string_view bytes) {
+    for (const char byte : bytes) {
+      if (byte == '\n') {
+        ++line_;
+        line_bytes_ = 0;
+        continue;
+      }
+      ++line_bytes_;
+      if (byte == '\0')
+        throw ParseError(path_, line_,
+                         "expected text, got a NUL byte at column " + std::to_string(line_bytes_) +
+                             " (a binary file?)");
+      if (line_bytes_ > kMaxLineBytes)
+        throw ParseError(path_, line_,
+                         "expected a line of at most " + std::to_string(kMaxLineBytes) +
+                             " bytes, got a longer one (not a text file?)");
+    }
+  }
+
+ private:
+  const std::string& path_;
+  int line_ = 1;
+  std::size_t line_bytes_ = 0;  // of the current line so far
+};
+
+/// A whole file as text, read in chunks and checked as it comes (TextCheck), so a file that is not
+/// text is refused without reading it all. Throws ParseError naming the file and line at a NUL
+/// byte or an overlong line, std::runtime_error naming the path when it cannot be opened.
 inline std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
+  TextCheck check(path);
+  std::string text;
+  std::array<char, 1 << 16> chunk;
+  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
+    const std::string_view bytes(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    check.scan(bytes);
+    text.append(bytes);
+  }
+  return text;
 }
 
 /// Parses a whole token as a finite double (NaN and infinities are rejected).

@@ -508,6 +508,55 @@ TEST(AcclaimReader, HierarchyCycle) {
   EXPECT_TRUE(asf_fails(two, 46, "':hierarchy' has a cycle through bone 'shin'"));
 }
 
+// Regression: a channel listed twice ('dof rx rx rx', 'order TX TX TZ ...') was read as two
+// columns of a frame for one rotation, each applied in turn.
+TEST(AcclaimReader, AChannelListedTwiceIsRefused) {
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 29, "    dof rx rx rx"), 29,
+                        "expected each channel once, got 'rx' twice"));
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 29, "    dof rx ry RX"), 29, "got 'RX' twice"));
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 11, "  order TX TX TZ RX RY RZ"), 11,
+                        "expected each channel once, got 'TX' twice"));
+}
+
+// Regression: a negative 'length' turned the bone backwards, and a finite but huge one (1e300,
+// or a tiny ':units length') passed the reader and made the features NaN.
+TEST(AcclaimReader, ABoneLengthBelowZeroOrOverAKilometreIsRefused) {
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 27, "    length -5"), 27,
+                        "expected a bone 'length' of 0 or more, got -5"));
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 27, "    length 1e300"), 27,
+                        "expected a bone 'length' of at most 1000 m, got 1e300"));
+  // At ':units length 0.45' a kilometre is 17716.5 units.
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 27, "    length 17717"), 27, "(1000.03 m)"));
+  const Skeleton longest = mocapseg::parse_asf(with_line(kSmallAsf, 27, "    length 17716"), "t");
+  EXPECT_NEAR(longest.bones[2].offset.norm(), 17716 * 0.0254 / 0.45, 1e-9);
+  // A unit that makes every bone huge is caught at the first bone's length.
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 6, "  length 1e-300"), 20, "at most 1000 m"));
+  // A bone of no length only rotates.
+  const Skeleton none = mocapseg::parse_asf(with_line(kSmallAsf, 27, "    length 0"), "t");
+  EXPECT_TRUE(none.bones[2].offset.isZero(0));
+}
+
+// Regression: 'direction 0 0 0' cannot be scaled to length 1 and left the bone without an offset;
+// so did components of 1e200, whose squared norm overflowed, and of 1e-200, whose underflowed.
+TEST(AcclaimReader, ADirectionIsScaledToLengthOneOrRefusedWhenZero) {
+  EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 26, "    direction 0 0 0"), 26,
+                        "expected a 'direction' that is not zero, got '0 0 0'"));
+  const Eigen::Vector3d thigh = small_skeleton().bones[2].offset;
+  for (const char* line : {"    direction 0 -1e200 0", "    direction 0 -1e-200 0"}) {
+    SCOPED_TRACE(line);
+    const Skeleton skeleton = mocapseg::parse_asf(with_line(kSmallAsf, 26, line), "t");
+    EXPECT_NEAR((skeleton.bones[2].offset - thigh).norm(), 0, 1e-15);
+  }
+}
+
+// Regression: two bones run together (the first's 'end' and the second's 'begin' lost) became one
+// bone named after the second, with the dofs of both.
+TEST(AcclaimReader, ASecondNameInOneBoneIsRefused) {
+  const std::string joined = with_line(with_line(kSmallAsf, 33, ""), 34, "");
+  EXPECT_TRUE(asf_fails(joined, 36,
+                        "expected 'end' of bone 'thigh' before another 'name', got 'name shin'"));
+}
+
 // ---------------------------------------------------------------------------------------------
 // AMC errors.
 
@@ -738,6 +787,53 @@ TEST(AcclaimReader, MaxFrames) {
   ASSERT_EQ(ten.frames(), 10);
   EXPECT_TRUE(ten.channels == all.channels.topRows(10));
   EXPECT_EQ(mocapseg::parse_amc(amc, skeleton, "13_30.amc", 5000).frames(), 2465);
+}
+
+/// A file under the temp directory holding `content`, removed at the end of its scope.
+class TempFile {
+ public:
+  TempFile(const std::string& name, std::string_view content)
+      : path_((std::filesystem::temp_directory_path() /
+               ("mocapseg_acclaim_" + std::to_string(std::random_device{}()) + "_" + name))
+                  .string()) {
+    std::ofstream(path_, std::ios::binary) << content;
+  }
+  ~TempFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path_, ignored);
+  }
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// Regression: the readers slurped a file whole before parsing it, so one without line breaks
+// (/dev/zero, a sparse file of zeros) grew memory without bound and never ended. They now read in
+// chunks and stop at the first NUL byte or at a line over 1 MiB, naming the file and line.
+TEST(AcclaimReader, DevZeroIsRefusedAsBinaryAtItsFirstByte) {
+  if (!std::filesystem::exists("/dev/zero")) GTEST_SKIP() << "no /dev/zero";
+  EXPECT_TRUE(fails_with([] { (void)mocapseg::read_amc("/dev/zero", small_skeleton()); },
+                         "/dev/zero", 1, "expected text, got a NUL byte at column 1"));
+  EXPECT_TRUE(
+      fails_with([] { (void)mocapseg::read_asf("/dev/zero"); }, "/dev/zero", 1, "NUL byte"));
+}
+
+TEST(AcclaimReader, AFileWithANulByteIsRefusedAtItsLineAndColumn) {
+  std::string amc(kSmallAmc);
+  amc[find(amc, "thigh 10") + 7] = '\0';  // line 6, column 8
+  const TempFile file("nul.amc", amc);
+  EXPECT_TRUE(fails_with([&] { (void)mocapseg::read_amc(file.path(), small_skeleton()); },
+                         file.path(), 6, "expected text, got a NUL byte at column 8"));
+}
+
+TEST(AcclaimReader, ALineOverAMebibyteIsRefusedAtItsLine) {
+  const std::size_t cap = std::size_t{1} << 20;
+  const TempFile longest("longest.asf", with_line(kSmallAsf, 9, std::string(cap, 'x')));
+  EXPECT_EQ(mocapseg::read_asf(longest.path()).channels, 10);
+  const TempFile longer("longer.asf", with_line(kSmallAsf, 9, std::string(cap + 1, 'x')));
+  EXPECT_TRUE(fails_with([&] { (void)mocapseg::read_asf(longer.path()); }, longer.path(), 9,
+                         "expected a line of at most 1048576 bytes, got a longer one"));
 }
 
 TEST(AcclaimReader, ReadFileErrors) {

@@ -250,6 +250,43 @@ TEST(BvhReader, TruncatedLastFrameIsDroppedWithAWarning) {
                      "at least one complete frame");
 }
 
+// Regression: the reader slurped the file whole before parsing it, so /dev/zero (or a sparse file
+// of zeros) grew memory without bound and never ended; it now stops at the first NUL byte.
+TEST(BvhReader, DevZeroIsRefusedAsBinaryAtItsFirstByte) {
+  if (!std::filesystem::exists("/dev/zero")) GTEST_SKIP() << "no /dev/zero";
+  try {
+    (void)read_bvh("/dev/zero");
+    ADD_FAILURE() << "no ParseError for /dev/zero";
+  } catch (const ParseError& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "/dev/zero:1: expected text, got a NUL byte at column 1 (a binary file?)");
+  }
+}
+
+/// A ROOT with `joints` children, each a JOINT with three rotations and an End Site; one frame.
+std::string wide_hierarchy(int joints) {
+  std::ostringstream text;
+  text << "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\n"
+       << "CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n";
+  for (int j = 0; j < joints; ++j)
+    text << "JOINT J" << j << "\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Yrotation Xrotation\n"
+         << "End Site\n{\nOFFSET 0 1 0\n}\n}\n";
+  text << "}\nMOTION\nFrames: 1\nFrame Time: 0.0083333\n0";
+  for (int v = 1; v < 6 + 3 * joints; ++v) text << " 0";
+  text << "\n";
+  return text.str();
+}
+
+// Each joint's name is looked up in a map, not compared with every joint before it (40,000
+// joints took 12 s; the cost is measured by hand, a test asserts no time): a wide hierarchy
+// parses whole, and a joint defined twice is still named with the line of its first definition.
+TEST(BvhReader, AWideHierarchyParsesAndAJointDefinedTwiceIsNamed) {
+  const BvhTake take = parse_bvh(wide_hierarchy(10000), "wide.bvh");
+  EXPECT_EQ(take.skeleton.bones.size(), 1U + 3U * 10000U);
+  expect_parse_error(replace_line(wide_hierarchy(3), 15, "JOINT J0"), 15,
+                     "joint 'J0' is defined twice (first on line 6)");
+}
+
 struct SharedBvh {
   const char* file;
   int frames;

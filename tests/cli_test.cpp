@@ -601,6 +601,8 @@ TEST(Cli, BadValuesAndWrongInputsAreNamedInWords) {
   expect_refused("replay " + take + " --ring 1000", "--ring: must be a power of two");
   const std::string truth = testing::data_path("truth/13_30.txt");
   expect_refused("eval --suite " + truth, "13_30.txt:1: expected 'ASF AMC TRUTH'; ASF ");
+  expect_refused("eval --suite /dev/zero", "/dev/zero: a suite is a text file");  // not for ever
+  expect_refused("segment --asf /dev/zero --amc /dev/zero", "/dev/zero:1: expected text");
   const std::string csv = write_temp("seg.csv", "take,segment,start,end,frames\n13_30,0,0,9,10\n");
   expect_refused("eval --truth " + truth + " < " + csv, "eval reads the JSON of `segment`");
 }
@@ -699,7 +701,7 @@ TEST(Cli, ATakeNameThatIsNotUtf8StillGetsItsJson) {
   const CliRun eval = run_cli("eval " + take + " --truth " + testing::data_path("truth/13_30.txt") +
                               " --format json");
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
-  EXPECT_NO_THROW(static_cast<void>(nlohmann::json::parse(eval.output)));
+  EXPECT_TRUE(nlohmann::json::parse(eval.output).is_object()) << eval.output;
   const CliRun replay = run_cli("replay --speed max --quiet --to 599 " + take + " --out " +
                                 (folder / "out").string());
   EXPECT_EQ(replay.exit_code, 0) << replay.output;

@@ -129,15 +129,19 @@ TEST_F(TruthFileTest, FormatBClipsAndExtendsToFrames) {
 
 // ---------------------------------------------------------------- malformed files
 
-/// Expects read_truth to throw std::runtime_error whose message starts with `path:line:`.
-void expect_error_at(const std::string& path, int line) {
+/// Expects read_truth to throw std::runtime_error whose message starts with `path:line:` and
+/// holds `fragment`.
+void expect_error_at(const std::string& path, int line, const std::string& fragment = "") {
   try {
     (void)read_truth(path, 0);
     ADD_FAILURE() << path << " was accepted";
   } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
     const std::string prefix = path + ":" + std::to_string(line) + ":";
-    EXPECT_EQ(std::string(error.what()).rfind(prefix, 0), 0u)
-        << "message '" << error.what() << "' should start with '" << prefix << "'";
+    EXPECT_EQ(what.rfind(prefix, 0), 0u)
+        << "message '" << what << "' should start with '" << prefix << "'";
+    EXPECT_NE(what.find(fragment), std::string::npos)
+        << "message '" << what << "' lacks '" << fragment << "'";
   }
 }
 
@@ -156,6 +160,31 @@ TEST_F(TruthFileTest, MalformedFilesNamePathAndLine) {
   expect_error_at(write("b_zero.txt", "86 01\nwalk 0 10 15\nstop 50 50 50\n"), 2);
   expect_error_at(write("b_last.txt", "86 01\nwalk 5 10 15\n\nstop 40 50 60\n"), 4);
   expect_error_at((dir_ / "missing.txt").string(), 0);
+}
+
+// Regression: format B was told by its first segment line, so a file of only its header (`86 01`)
+// was read as format A, labels 86 and 1. The header is now known by its two-digit trial.
+TEST_F(TruthFileTest, AFormatBHeaderWithoutSegmentsIsAnError) {
+  expect_error_at(write("header.txt", "86 01\n"), 1, "the file has no segments");
+  expect_error_at(write("header_crlf.txt", "\r\n86 01\r\n\r\n"), 2, "no segments");
+  // A one-digit trial is still a header when a segment line follows it.
+  const Truth truth = read_truth(write("b.txt", "7 2\nwalk 10 20 30\nstop 40 40 40\n"), 0);
+  EXPECT_EQ(truth.segments, segs({{0, 19}, {20, 39}}));
+}
+
+// Regression: format A took any integer as a label id, `-2` and `0` among them.
+TEST_F(TruthFileTest, FormatALabelIdsArePositive) {
+  expect_error_at(write("negative.txt", "1 1 -2 2\n"), 1,
+                  "expected a positive integer label id for entry 3, got '-2'");
+  expect_error_at(write("zero.txt", "0 1 1\n"), 1, "for entry 1, got '0'");
+}
+
+// Regression: a truth file that is not text was read whole (/dev/zero without end); a NUL byte now
+// stops the reader at its line, and that line is kept in the message.
+TEST_F(TruthFileTest, AFileThatIsNotTextIsRefusedAtItsLine) {
+  expect_error_at(write("nul.txt", std::string("1 1 2\n2 \0 3\n", 12)), 2,
+                  "expected text, got a NUL byte at column 3");
+  if (fs::exists("/dev/zero")) expect_error_at("/dev/zero", 1, "NUL byte");
 }
 
 TEST_F(TruthFileTest, NegativeFramesAreRejected) {

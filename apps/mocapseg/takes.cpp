@@ -37,6 +37,9 @@ void write_take_clips(const std::string& folder, const LoadedTake& take,
 }
 
 std::vector<SuiteEntry> read_suite(const std::string& path) {
+  // A device (/dev/zero) would be read for ever: a suite is a file of lines.
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error(path + ": a suite is a text file, and this is not a regular file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open suite file");
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();

@@ -38,6 +38,7 @@ struct Bone {
   int parent = -1;                  ///< index into Skeleton::bones; -1 for the root
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< direction * length, metres, rest pose
   Eigen::Matrix3d axis = Eigen::Matrix3d::Identity();  ///< C: local axes in world rest frame
+                                                       ///< (identity for a bone with no 'axis')
   std::vector<Dof> dofs;            ///< channel order in the AMC file
   int first_channel = 0;            ///< where this bone's values start in a frame's channel row
 };
@@ -69,13 +70,17 @@ struct Motion {
   [[nodiscard]] int frames() const { return static_cast<int>(channels.rows()); }
 };
 
-/// Reads an ASF skeleton. Throws ParseError on malformed content, std::runtime_error when the
-/// file cannot be opened.
+/// Reads an ASF skeleton. Throws ParseError on malformed content (among it a channel listed
+/// twice in a 'dof' or the root's 'order', a 'direction' of zero, a bone 'length' below 0 or
+/// above 1 km, a second 'name' in one bone), std::runtime_error when the file cannot be opened.
+/// 'id', 'limits', 'bodymass' and 'cofmass' are skipped unread.
 [[nodiscard]] Skeleton read_asf(const std::string& path);
 [[nodiscard]] Skeleton parse_asf(std::string_view text, const std::string& source);
 
 /// Reads an AMC motion for `skeleton`. A truncated last frame is dropped with a warning; every
 /// other problem throws ParseError. `max_frames` > 0 stops after that many frames.
+/// read_asf, read_amc and read_bvh refuse a file that is not text (a NUL byte, or a line over
+/// 1 MiB) with a ParseError at that line as soon as they reach it, so /dev/zero ends at once.
 [[nodiscard]] Motion read_amc(const std::string& path, const Skeleton& skeleton,
                               int max_frames = 0);
 [[nodiscard]] Motion parse_amc(std::string_view text, const Skeleton& skeleton,

@@ -145,8 +145,9 @@ struct BvhTake {
   [[nodiscard]] double fps() const { return 1.0 / layout.frame_time; }
 };
 
-/// Reads a BVH file. Throws ParseError on malformed content, std::runtime_error when the file
-/// cannot be opened, std::invalid_argument unless metres_per_unit is positive and finite.
+/// Reads a BVH file. Throws ParseError on malformed content and on a file that is not text (as
+/// read_amc says), std::runtime_error when the file cannot be opened, std::invalid_argument
+/// unless metres_per_unit is positive and finite.
 /// Motion::warnings names a truncated last frame and fewer frames than declared. The rate is
 /// no warning: BvhTake::fps() is the rate the segmenter's parameters are scaled to.
 [[nodiscard]] BvhTake read_bvh(const std::string& path,

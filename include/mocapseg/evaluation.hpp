@@ -19,7 +19,10 @@ struct Truth {
 
 /// Reads format A (one line of 0.1 s label ids, Fox et al. 2014) or format B (subject 86 header
 /// `86 01`, then `<label> a b c` lines, Barbic et al. 2004), told apart by content: format B when
-/// the first line holds exactly two integers and the next non-blank line starts with a word.
+/// the first line holds exactly two integers and either the second has two digits or more (CMU's
+/// trial numbers: `86 01`) or the next non-blank line starts with a word. So `86 1` alone is
+/// format A (labels 86 and 1), and `86 01` alone is format B without segments, an error.
+/// Format A's label ids are positive integers.
 /// `frames` is the take's frame count; pass 0 to use the file's own (format A: 12 * entries,
 /// format B: the last line's b). When given, both formats clip or extend the last segment to it:
 /// segments starting at or after `frames` are dropped with their boundary and transition window,
