@@ -19,8 +19,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -230,6 +232,167 @@ TEST(LiveNetwork, MvnReceiverCountsLossAndGarbageAndGoesOn) {
   EXPECT_NE(status.last_error.find("rejected"), std::string::npos) << status.last_error;
   EXPECT_EQ(numbers, (std::vector<int>{0, 1, 2}));
   EXPECT_THROW(receiver->start([](const Frame&) {}), std::logic_error);  // a receiver starts once
+}
+
+/// Whether `condition` holds within `timeout`, polled.
+template <class Condition>
+bool eventually(Condition condition, std::chrono::seconds timeout = 10s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+
+/// MVN's 23 body segment ids, 1..23.
+std::vector<std::int32_t> mvn_body() {
+  std::vector<std::int32_t> ids(23);
+  std::iota(ids.begin(), ids.end(), 1);
+  return ids;
+}
+
+/// The datagrams of one MVN sample of the segments `ids` (any pose will do: identity), at most
+/// `per_datagram` items each.
+std::vector<std::vector<std::uint8_t>> mvn_segments(std::uint32_t sample,
+                                                    const std::vector<std::int32_t>& ids,
+                                                    std::uint8_t character = 0,
+                                                    std::size_t per_datagram = 255) {
+  std::vector<drivers::mvn::PoseItem> items;
+  for (const std::int32_t id : ids) items.push_back({id, {0, 0, 1}, {1, 0, 0, 0}});
+  drivers::mvn::Header header;
+  header.sample = sample;
+  header.character = character;
+  header.body_segments = 23;
+  return drivers::mvn::encode_sample(header, items, per_datagram);
+}
+
+// Datagrams that passed every format check became frames though they held no pose: 0 items, 23
+// items all for segment 1, ids -1, 0, 99999 or 2^31-1 (700 such frames, 0 rejected). A sample
+// must give each segment once, by an id MVN has, and every segment the mapping drives.
+TEST(LiveNetwork, MvnSamplesThatAreNoPoseAreRejectedNamingTheSender) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto receiver =
+      drivers::make_mvn_receiver(read_asf(asf_path()), drivers::MvnMapping::mvn, {});
+  std::atomic<int> frames{0};
+  receiver->start([&](const Frame&) { ++frames; });
+  asio::io_context io;
+  udp::socket socket(io, udp::v4());
+  const udp::endpoint to(asio::ip::make_address("127.0.0.1"), receiver->local_port());
+  const auto with_first = [](std::int32_t id) {
+    auto ids = mvn_body();
+    ids.front() = id;
+    return ids;
+  };
+  auto without_l3 = mvn_body();
+  without_l3.erase(without_l3.begin() + 2);
+  const std::vector<std::pair<std::vector<std::int32_t>, std::string>> no_poses = {
+      {{}, "no segment 1 (root) among its 0 segments"},
+      {std::vector<std::int32_t>(23, 1), "segment 1 given twice"},
+      {with_first(-1), "segment id -1 outside 1..67"},
+      {with_first(0), "segment id 0 outside 1..67"},
+      {with_first(99999), "segment id 99999 outside 1..67"},
+      {with_first(std::numeric_limits<std::int32_t>::max()), "segment id 2147483647 outside 1..67"},
+      {without_l3, "no segment 3 (lowerback) among its 22 segments"},
+  };
+  const std::string peer = "MVN 127.0.0.1:" + std::to_string(receiver->local_port());
+  std::uint32_t sample = 0;
+  for (const auto& [ids, why] : no_poses) {
+    SCOPED_TRACE(why);
+    for (const auto& d : mvn_segments(sample, ids)) socket.send_to(asio::buffer(d), to);
+    ASSERT_TRUE(eventually([&] { return receiver->counts().rejected == sample + 1; }));
+    EXPECT_EQ(receiver->status().last_error,
+              peer + ": sample " + std::to_string(sample) + " from 127.0.0.1 rejected: " + why);
+    ++sample;
+  }
+  auto with_prop = mvn_body();
+  with_prop.push_back(24);  // a prop: a segment MVN has, which the mapping leaves out
+  for (const auto& ids : {mvn_body(), with_prop})
+    for (const auto& d : mvn_segments(sample++, ids)) socket.send_to(asio::buffer(d), to);
+  EXPECT_TRUE(eventually([&] { return frames.load() == 2; }));
+  receiver->stop();
+  EXPECT_EQ(receiver->counts().rejected, std::ssize(no_poses));
+}
+
+// Datagrams of character 1 only, or samples whose last datagram never came, ended a run with "0
+// frames", "0 rejected" and no hint. They are counted, and the receiver says why no frame came.
+TEST(LiveNetwork, MvnDatagramsThatMadeNoFrameAreCountedAndExplained) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto receiver =
+      drivers::make_mvn_receiver(read_asf(asf_path()), drivers::MvnMapping::mvn, {});
+  receiver->start([](const Frame&) {});
+  asio::io_context io;
+  udp::socket socket(io, udp::v4());
+  const udp::endpoint to(asio::ip::make_address("127.0.0.1"), receiver->local_port());
+  for (std::uint32_t sample = 0; sample < 5; ++sample)
+    socket.send_to(asio::buffer(mvn_segments(sample, mvn_body(), 1).front()), to);
+  for (std::uint32_t sample = 5; sample < 9; ++sample)  // the first of two datagrams only
+    socket.send_to(asio::buffer(mvn_segments(sample, mvn_body(), 0, 12).front()), to);
+  ASSERT_TRUE(eventually([&] { return receiver->counts().packets == 9; }));
+  receiver->stop();
+  const drivers::PacketCounts counts = receiver->counts();
+  EXPECT_EQ(counts.other_characters, 5);
+  EXPECT_EQ(counts.incomplete, 4);
+  EXPECT_EQ(counts.rejected, 0);
+  EXPECT_EQ(receiver->status().frames, 0);
+  EXPECT_NE(receiver->diagnostics().find(
+                ", 5 of other characters (only character 0 is followed), 4 incomplete samples"),
+            std::string::npos)
+      << receiver->diagnostics();
+  EXPECT_EQ(receiver->why_no_frames(),
+            "MVN 127.0.0.1:" + std::to_string(receiver->local_port()) +
+                ": 9 datagrams arrived, none of them completing a pose of character 0");
+}
+
+// A run that received no frame exited 0 ("0 packets"): nothing was captured, and it looked like
+// success. It fails, naming where it listened and what came there.
+TEST(LiveNetwork, AnMvnRunThatCapturedNothingFailsNamingWhereItListened) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  {
+    MvnLive mvn({"--duration", "1"}, "net_nothing");
+    ASSERT_FALSE(mvn.port.empty()) << mvn.live.err();
+    EXPECT_FALSE(mvn.live.wait(30s));
+    EXPECT_EQ(mvn.live.exit_code(), 1) << mvn.live.err();
+    EXPECT_NE(mvn.live.err().find("live: nothing captured: MVN 127.0.0.1:" + mvn.port +
+                                  ": no datagram arrived\n"),
+              std::string::npos)
+        << mvn.live.err();
+  }
+  MvnLive mvn({"--duration", "2"}, "net_other_character");
+  ASSERT_FALSE(mvn.port.empty()) << mvn.live.err();
+  std::vector<std::int32_t> bones(31);  // the skeleton mapping: one segment per ASF bone
+  std::iota(bones.begin(), bones.end(), 1);
+  for (std::uint32_t sample = 0; sample < 30; ++sample) mvn.send(mvn_segments(sample, bones, 1));
+  EXPECT_FALSE(mvn.live.wait(30s));
+  EXPECT_EQ(mvn.live.exit_code(), 1) << mvn.live.err();
+  const std::string err = mvn.live.err();
+  EXPECT_NE(err.find("30 packets; 0 lost, 0 late, 0 duplicate, 0 rejected, 30 of other "
+                     "characters (only character 0 is followed)"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("nothing captured: MVN 127.0.0.1:" + mvn.port +
+                     ": 30 datagrams arrived, none of them completing a pose of character 0"),
+            std::string::npos)
+      << err;
+}
+
+// An MVN sender that stopped ended the take by --idle, with exit 0 and no word of whom it had
+// waited for. --idle is how a take ends (exit 0); stderr says which sender went quiet, and when.
+TEST(LiveNetwork, AnIdleEndNamesTheSenderThatWentQuiet) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const auto poses = take_poses(read_asf(asf_path()));
+  MvnLive mvn({"--idle", "1", "--duration", "30"}, "net_idle");
+  ASSERT_FALSE(mvn.port.empty()) << mvn.live.err();
+  Pacer pacer;
+  for (std::uint32_t f = 0; f < 30; ++f) {
+    mvn.send(mvn_sample(poses[f], f));
+    pacer.next();
+  }
+  ASSERT_TRUE(mvn.live.wait(30s)) << mvn.live.err();
+  const std::string sender = std::to_string(mvn.socket.local_endpoint().port());
+  const std::regex quiet("MVN 127\\.0\\.0\\.1:" + mvn.port + " \\(frames from 127\\.0\\.0\\.1:" +
+                         sender + "\\) went quiet: no frame for [0-9.]+ s \\(--idle 1\\)\n");
+  EXPECT_TRUE(std::regex_search(mvn.live.err(), quiet)) << mvn.live.err();
 }
 
 std::string trigger_packet(const std::string& element, const std::string& take, int id) {
@@ -488,7 +651,12 @@ class NatNetServer {
     return connected && described;
   }
 
-  void stream(const std::vector<std::vector<drivers::SegmentPose>>& poses) {
+  /// Streams the poses at 120 fps, frame f numbered `number(f)`.
+  void stream(
+      const std::vector<std::vector<drivers::SegmentPose>>& poses,
+      const std::function<std::int32_t(std::size_t)>& number = [](std::size_t f) {
+        return static_cast<std::int32_t>(f) + 5000;
+      }) {
     udp::endpoint to = client_;
     if (info_.multicast) {
       socket_.set_option(asio::ip::multicast::outbound_interface(asio::ip::address_v4::loopback()));
@@ -499,7 +667,7 @@ class NatNetServer {
     frame.skeletons.push_back({kSkeletonId, 0, skeleton_.bones.size()});
     Pacer pacer;
     for (std::size_t f = 0; f < poses.size(); ++f) {
-      frame.frame = static_cast<std::int32_t>(f) + 5000;
+      frame.frame = number(f);
       frame.bones.clear();
       for (std::size_t b = 0; b < poses[f].size(); ++b) {
         const Eigen::Quaterniond& q = poses[f][b].orientation;
@@ -594,6 +762,85 @@ TEST(LiveNetwork, NatNetNonFinitePositionIsLeftOutAndNamed) {
   EXPECT_NE(receiver->status().last_error.find("segment 6 has a non-finite position"),
             std::string::npos)
       << receiver->status().last_error;
+}
+
+// A frame number that jumped by two billion was counted as two billion lost frames. A jump
+// further than an hour of frames is a restarted (or corrupt) count, as one far back is.
+TEST(LiveNetwork, NatNetFrameNumberJumpIsARestartNotBillionsLost) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  const Skeleton skeleton = read_asf(asf_path());
+  auto poses = take_poses(skeleton);
+  poses.resize(40);
+  NatNetServer server(skeleton, {4, 1, 0, 0});
+  drivers::ReceiverOptions options;
+  options.port = server.port();
+  const auto receiver = drivers::make_natnet_receiver(skeleton, options);
+  std::atomic<int> frames{0};
+  receiver->start([&](const Frame&) { ++frames; });
+  ASSERT_TRUE(server.handshake(10s));
+  server.stream(poses, [](std::size_t f) {
+    return static_cast<std::int32_t>(f) + (f < 20 ? 5000 : 2'000'000'000);
+  });
+  EXPECT_TRUE(eventually([&] { return frames.load() == 40; })) << receiver->status().last_error;
+  receiver->stop();
+  EXPECT_EQ(receiver->status().dropped, 0);
+}
+
+// Bytes that are no NatNet message, in reply to NAT_CONNECT, were passed over as "other
+// traffic": never counted, never named. They are rejected with the reason and the sender.
+TEST(LiveNetwork, NatNetRepliesThatAreNoNatNetMessagesAreRejected) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  asio::io_context io;
+  udp::socket server(io, udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+  server.non_blocking(true);
+  drivers::ReceiverOptions options;
+  options.port = server.local_endpoint().port();
+  const auto receiver = drivers::make_natnet_receiver(read_asf(asf_path()), options);
+  receiver->start([](const Frame&) {});
+  std::vector<std::uint8_t> request(65536);
+  udp::endpoint client;
+  ASSERT_TRUE(eventually([&] {
+    boost::system::error_code ec;
+    const std::size_t n = server.receive_from(asio::buffer(request), client, 0, ec);
+    return !ec && drivers::natnet::message_id({request.data(), n}) == drivers::natnet::kConnect;
+  }));
+  const std::vector<std::pair<std::vector<std::uint8_t>, std::string>> replies = {
+      {{0x01}, "shorter than the 4-byte NatNet header"},
+      {{0x34, 0x12, 0x02, 0x00, 0xab, 0xcd}, "a message id NatNet does not define"},
+      {{0x01, 0x00, 0xff, 0x00, 0x00}, "header's payload size differs from the datagram's"},
+  };
+  const std::string peer = "NatNet server 127.0.0.1:" + std::to_string(options.port);
+  std::int64_t sent = 0;
+  for (const auto& [bytes, why] : replies) {
+    server.send_to(asio::buffer(bytes), client);
+    ASSERT_TRUE(eventually([&] { return receiver->counts().rejected == sent + 1; })) << why;
+    EXPECT_EQ(receiver->status().last_error, peer + ": packet of " + std::to_string(bytes.size()) +
+                                                 " bytes from 127.0.0.1 rejected: " + why);
+    ++sent;
+  }
+  receiver->stop();
+  EXPECT_TRUE(std::regex_search(
+      receiver->why_no_frames(),
+      std::regex(": 3 packets came, none a server info this client can use \\(\\d+ NAT_CONNECT "
+                 "sent\\)$")))
+      << receiver->why_no_frames();
+}
+
+// A NatNet server that never answered ended `live --natnet ... --duration 4` with exit 0, "0
+// packets" and no word of the server. Nothing was captured: the run fails and says so.
+TEST(LiveNetwork, ANatNetServerThatNeverAnswersFailsTheRunNamingIt) {
+  MOCAPSEG_REQUIRE_SHARED_DATA();
+  asio::io_context io;
+  const udp::socket silent(io, udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+  const std::string port = std::to_string(silent.local_endpoint().port());
+  Cli live({"live", "--natnet", "127.0.0.1:" + port, "--asf", asf_path(), "--duration", "1.5"},
+           "net_natnet_silent");
+  EXPECT_FALSE(live.wait(30s));
+  EXPECT_EQ(live.exit_code(), 1) << live.err();
+  EXPECT_TRUE(std::regex_search(
+      live.err(), std::regex("live: nothing captured: NatNet server 127\\.0\\.0\\.1:" + port +
+                             ": never answered \\(\\d+ NAT_CONNECT sent\\)\n")))
+      << live.err();
 }
 
 /// Whether this host delivers multicast on loopback (containers often do not route it).

@@ -99,6 +99,24 @@ TEST(MvnProtocol, RejectsCorruptedAndTruncatedDatagrams) {
             Rejection::bad_orientation);
 }
 
+// A datagram passed every format check and still could hold no pose: items with ids -1, 0 or
+// 2^31-1, or 23 items all for segment 1, became frames. A sample is one pose of each segment,
+// and MVN numbers its segments from 1.
+TEST(MvnProtocol, SegmentIdsOutsideTheRangeOrGivenTwiceAreNamed) {
+  auto items = test_items(23);
+  EXPECT_EQ(segment_id_problem(items, kMaxMvnSegmentId), "");
+  EXPECT_EQ(segment_id_problem({}, kMaxMvnSegmentId), "") << "what is missing is the mapping's";
+  for (const std::int32_t id : {-1, 0, 68, 99999, std::numeric_limits<std::int32_t>::max()}) {
+    items[4].segment = id;
+    EXPECT_EQ(segment_id_problem(items, kMaxMvnSegmentId),
+              "segment id " + std::to_string(id) + " outside 1..67");
+  }
+  for (PoseItem& item : items) item.segment = 1;
+  EXPECT_EQ(segment_id_problem(items, kMaxMvnSegmentId), "segment 1 given twice");
+  EXPECT_EQ(segment_id_problem(test_items(31), 31), "") << "the skeleton mapping: one per bone";
+  EXPECT_EQ(segment_id_problem(test_items(31), 30), "segment id 31 outside 1..30");
+}
+
 TEST(MvnAssembler, PutsAMultiDatagramSampleTogetherInAnyOrder) {
   const auto items = test_items(31);
   auto datagrams = encode_sample(test_header(5), items, 8);
@@ -141,6 +159,55 @@ TEST(MvnAssembler, CountsLostLateAndDuplicateSamples) {
   EXPECT_EQ(add(12, 0), Outcome::late);
   EXPECT_EQ(assembler.late(), 2);
   EXPECT_EQ(assembler.duplicates(), 2);
+  EXPECT_EQ(assembler.incomplete(), 1);  // 11, which 13 abandoned
+}
+
+// Samples whose last datagram never came made no frame and no count: a run of them ended with
+// "0 frames, 0 rejected" and nothing else. They are counted as incomplete.
+TEST(MvnAssembler, CountsSamplesWhoseDatagramsNeverAllCame) {
+  SampleAssembler assembler;
+  for (std::uint32_t sample = 0; sample < 10; ++sample) {
+    const auto first_half = encode_sample(test_header(sample), test_items(20), 10)[0];
+    EXPECT_EQ(assembler.add(*decoded(first_half)), SampleAssembler::Outcome::partial);
+  }
+  EXPECT_EQ(assembler.incomplete(), 10);  // nine abandoned, one still being put together
+  EXPECT_EQ(assembler.lost(), 0);
+  for (const auto& datagram : encode_sample(test_header(10), test_items(20), 10))
+    (void)assembler.add(*decoded(datagram));
+  EXPECT_EQ(assembler.incomplete(), 10);
+}
+
+// A sample counter that jumped to 2^31 was taken for 2^31 lost samples ("2147483649 dropped").
+// A jump further than an hour of samples is a restarted or corrupt count, as one far back is.
+TEST(MvnAssembler, ACounterJumpBeyondAnHourOfSamplesIsARestartNotLoss) {
+  SampleAssembler assembler;
+  const auto add = [&](std::uint32_t sample, std::size_t datagram = 0) {
+    return assembler.add(
+        *decoded(encode_sample(test_header(sample), test_items(20), 10)[datagram]));
+  };
+  const auto complete = [&](std::uint32_t sample) {
+    return add(sample, 0) == SampleAssembler::Outcome::partial &&
+           add(sample, 1) == SampleAssembler::Outcome::complete;
+  };
+  EXPECT_TRUE(complete(0));
+  EXPECT_TRUE(complete(5));
+  EXPECT_EQ(assembler.lost(), 4);
+  EXPECT_TRUE(complete(240 * 3600 + 5));  // an hour at 240 Hz: still a gap
+  EXPECT_EQ(assembler.lost(), 4 + 240 * 3600 - 1);
+  SampleAssembler restarted;
+  const auto restarted_complete = [&](std::uint32_t sample) {
+    return restarted.add(*decoded(encode_sample(test_header(sample), test_items(3), 255)[0])) ==
+           SampleAssembler::Outcome::complete;
+  };
+  EXPECT_TRUE(restarted_complete(5));
+  EXPECT_TRUE(restarted_complete(0x80000000u));
+  EXPECT_TRUE(restarted_complete(6));  // the old count again: a restart, not a straggler
+  EXPECT_TRUE(restarted_complete(7));
+  EXPECT_EQ(restarted.lost(), 0);
+  EXPECT_EQ(restarted.late(), 0);
+  // Half a sample far ahead does not make the count it left late forever.
+  EXPECT_EQ(add(0x80000000u + 100, 0), SampleAssembler::Outcome::partial);
+  EXPECT_TRUE(complete(240 * 3600 + 6));
 }
 
 TEST(MvnAssembler, FollowsTheSampleCounterAcrossItsWrapAndARestart) {

@@ -115,6 +115,26 @@ TEST(NatNetRealPackets, EveryTruncationIsRejectedAndFlippedBytesNeverCrash) {
   EXPECT_EQ(decode_server_info(good, info), Rejection::wrong_message);
 }
 
+// Random bytes sent back to NAT_CONNECT were passed over as another client's traffic. A packet
+// is a NatNet message only with a message id NatNet defines and its own size in its header.
+TEST(NatNetMessages, APacketIsAMessageOnlyWithADefinedIdAndItsOwnSize) {
+  EXPECT_EQ(check_message(encode_request(kKeepAlive)), Rejection::none);
+  EXPECT_EQ(check_message(encode_server_info({})), Rejection::none);
+  EXPECT_EQ(check_message(std::vector<std::uint8_t>{kUnrecognizedRequest, 0, 0, 0}),
+            Rejection::none);
+  EXPECT_EQ(check_message(std::vector<std::uint8_t>{0x01, 0x00, 0x00}), Rejection::too_short);
+  EXPECT_EQ(check_message(std::vector<std::uint8_t>{0x0f, 0x00, 0x00, 0x00}),
+            Rejection::unknown_message);  // 15: past NAT_DISCOVERY
+  EXPECT_EQ(check_message(std::vector<std::uint8_t>{0x34, 0x12, 0x01, 0x00, 0xab}),
+            Rejection::unknown_message);
+  auto wrong_size = encode_request(kRequestModelDef);
+  wrong_size.push_back(0);
+  EXPECT_EQ(check_message(wrong_size), Rejection::size_mismatch);
+  FrameOfData frame;
+  EXPECT_EQ(decode_frame(std::vector<std::uint8_t>{0x34, 0x12, 0x00, 0x00}, kV41, frame),
+            Rejection::unknown_message);
+}
+
 FrameOfData skeleton_frame() {
   FrameOfData frame;
   frame.frame = 4242;

@@ -29,6 +29,7 @@
 #include "mocapseg/drivers/usb_source.hpp"
 #include "mocapseg/percentile.hpp"
 #include "mocapseg/replay/replay_driver.hpp"
+#include "mocapseg/report.hpp"
 #include "mocapseg/runtime/live_session.hpp"
 #include "mocapseg/sinks/event_log.hpp"
 #include "mocapseg/sinks/fanout.hpp"
@@ -456,8 +457,12 @@ class EndRules {
   }
   /// Any thread: no frame for idle_seconds since the last one.
   [[nodiscard]] bool idle() const noexcept {
+    return idle_seconds_ > 0 && quiet_seconds() > idle_seconds_;
+  }
+  /// Any thread: seconds since the last frame; 0 before the first.
+  [[nodiscard]] double quiet_seconds() const noexcept {
     const double last = last_frame_.load(std::memory_order_relaxed);
-    return idle_seconds_ > 0 && last > 0 && steady_seconds() - last > idle_seconds_;
+    return last > 0 ? steady_seconds() - last : 0;
   }
 
  private:
@@ -517,6 +522,8 @@ struct LiveCommand {
   SegmenterOptions segmenter;
   StreamParams stream;
   OutputOptions outputs;
+  // The source when it is MVN or NatNet (null for USB): messages name its peer.
+  const drivers::NetworkReceiver* network_receiver = nullptr;
 
   void add_to(CLI::App& app) {
     CLI::App* c = app.add_subcommand(
@@ -606,6 +613,7 @@ struct LiveCommand {
       });
       std::cerr << "mocapseg: listening for MVN on " << at.host << ':' << receiver->local_port()
                 << '\n';
+      network_receiver = receiver.get();
       return receiver;
     }
     if (!natnet.empty()) {
@@ -615,7 +623,10 @@ struct LiveCommand {
       options.host = at.host;
       options.port = at.port;
       std::cerr << "mocapseg: connecting to NatNet server " << at.host << ':' << at.port << '\n';
-      return open_for("--natnet", [&] { return drivers::make_natnet_receiver(skeleton, options); });
+      auto receiver =
+          open_for("--natnet", [&] { return drivers::make_natnet_receiver(skeleton, options); });
+      network_receiver = receiver.get();
+      return receiver;
     }
     throw CLI::ValidationError("live", "give --usb VID:PID, --mvn HOST:PORT or --natnet HOST[:PORT]");
   }
@@ -654,12 +665,14 @@ struct LiveCommand {
         if (end_rules.admit(*source)) takes.on_frame(frame);
       });
       wait_for(*source, "live", duration, [&end_rules] { return end_rules.idle(); });
+      if (end_rules.idle()) say_quiet(end_rules.quiet_seconds());
       if (listener) listener->stop();
       takes.end();
       report(*source);
       takes.throw_if_outputs_failed();
       if (listener && !listener->last_error().empty())
         throw std::runtime_error(listener->last_error());
+      throw_if_nothing_captured(*source);
     }
     events.fanout().stop();
     linger(events.view().get(), outputs.view_linger);
@@ -692,6 +705,26 @@ struct LiveCommand {
       std::cerr << "mocapseg: take trigger from " << trigger.sender << ": '" << trigger.name
                 << "' is not a file name; the take is '" << name << "'\n";
     return name;
+  }
+
+  /// The source as messages name it: a network source's peer, or the USB device.
+  [[nodiscard]] std::string source_name() const {
+    return network_receiver != nullptr ? network_receiver->peer() : "USB device " + usb;
+  }
+
+  /// The run ends because the source went quiet (--idle, the documented end of a take): whose
+  /// frames stopped, and how long ago the last one came.
+  void say_quiet(double seconds) const {
+    std::fprintf(stderr, "mocapseg: live: %s went quiet: no frame for %.1f s (--idle %g)\n",
+                 source_name().c_str(), seconds, idle);
+  }
+
+  /// A network source that delivered no frame at all fails the command, saying whom it listened
+  /// to or asked and why nothing came: a capture tool that captured nothing has failed. A USB
+  /// source waits for its device by design and ends cleanly (README: "With no device").
+  void throw_if_nothing_captured(const FrameSource& source) const {
+    if (network_receiver != nullptr && source.status().frames == 0)
+      throw std::runtime_error("live: nothing captured: " + network_receiver->why_no_frames());
   }
 
   /// What the source did, and the last problem seen (never fatal for a live source).
@@ -795,11 +828,11 @@ struct LatencyCommand {
 
   void write(const nlohmann::json& result) const {
     if (report.empty()) {
-      std::cout << result.dump(2) << '\n';
+      std::cout << json_text(result, 2) << '\n';
       return;
     }
     std::ofstream file(report);
-    file << result.dump(2) << '\n';
+    file << json_text(result, 2) << '\n';
     if (!file) throw std::runtime_error(report + ": cannot write the latency report");
   }
 };

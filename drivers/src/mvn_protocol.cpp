@@ -1,6 +1,7 @@
 #include "mocapseg/drivers/mvn_protocol.hpp"
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,10 +15,21 @@ constexpr std::string_view kMagic = "MXTP";
 constexpr std::string_view kPoseType = "02";
 // Samples further back than this are a restarted sample counter, not late datagrams.
 constexpr std::int32_t kReorderWindow = 120;
+// Samples further ahead than this are a restarted (or corrupt) sample counter, not lost ones: an
+// hour at 240 Hz, the highest of the rates the spec calls common (60 to 240 Hz). No take goes on
+// through an hour without a pose, and a corrupt counter would otherwise report up to 2^31 lost.
+constexpr std::int32_t kMaxLostSamples = 240 * 3600;
 constexpr float kUnitTolerance = 0.01f;  // float32 quaternions are unit to ~1e-7; this is garbage
 
 /// Serial-number difference: positive when `a` is after `b`, across the 32-bit wrap.
 std::int32_t after(std::uint32_t a, std::uint32_t b) { return static_cast<std::int32_t>(a - b); }
+
+/// Whether `sample` is of another count than `reference`: too far behind it to be reordered, or
+/// too far ahead of it to be loss.
+bool another_count(std::uint32_t sample, std::uint32_t reference) {
+  const std::int32_t step = after(sample, reference);
+  return step < -kReorderWindow || step > kMaxLostSamples;
+}
 
 bool plausible(const PoseItem& item) {
   float norm = 0;
@@ -78,6 +90,21 @@ Rejection decode_datagram(std::span<const std::uint8_t> bytes, Datagram& out) no
   return Rejection::none;
 }
 
+std::string segment_id_problem(std::span<const PoseItem> items, std::int32_t max_id) {
+  // A sample holds at most kMaxSampleItems segments, so no valid one has a higher id.
+  const std::int32_t highest = std::min(max_id, static_cast<std::int32_t>(kMaxSampleItems));
+  std::bitset<kMaxSampleItems + 1> seen;
+  for (const PoseItem& item : items) {
+    if (item.segment < 1 || item.segment > highest)
+      return "segment id " + std::to_string(item.segment) + " outside 1.." +
+             std::to_string(highest);
+    const auto id = static_cast<std::size_t>(item.segment);
+    if (seen.test(id)) return "segment " + std::to_string(item.segment) + " given twice";
+    seen.set(id);
+  }
+  return {};
+}
+
 std::vector<std::vector<std::uint8_t>> encode_sample(const Header& header,
                                                      std::span<const PoseItem> items,
                                                      std::size_t items_per_datagram) {
@@ -112,6 +139,7 @@ std::vector<std::vector<std::uint8_t>> encode_sample(const Header& header,
 SampleAssembler::SampleAssembler() : items_(kMaxSampleItems) {}
 
 void SampleAssembler::begin(std::uint32_t sample) noexcept {
+  if (in_progress_) ++abandoned_;
   in_progress_ = true;
   current_ = sample;
   count_ = 0;
@@ -126,8 +154,10 @@ bool SampleAssembler::has(int index) const noexcept {
 
 SampleAssembler::Outcome SampleAssembler::add(const Datagram& datagram) noexcept {
   const Header& h = datagram.header;
-  if (delivered_any_ && after(h.sample, delivered_) < -kReorderWindow)
-    delivered_any_ = false;  // a restarted count (a new MVN session), not a straggler
+  // A restarted count (a new MVN session) or a corrupt one: the samples before it say nothing
+  // about this one. A sample being put together from the old count is abandoned.
+  if (delivered_any_ && another_count(h.sample, delivered_)) delivered_any_ = false;
+  if (in_progress_ && after(h.sample, current_) < -kReorderWindow) begin(h.sample);
   if (delivered_any_ && after(h.sample, delivered_) <= 0) {
     if (h.sample == delivered_) {
       ++duplicates_;

@@ -21,10 +21,8 @@ bool marker_names(Version v) { return v.major >= 4; }
 /// The payload of a packet of message `id`, checked against the header's size.
 Rejection payload_of(std::span<const std::uint8_t> packet, MessageId id,
                      std::span<const std::uint8_t>& payload) {
-  if (packet.size() < kPacketHeader) return Rejection::too_short;
-  LittleEndianReader header(packet);
-  if (header.u16() != id) return Rejection::wrong_message;
-  if (header.u16() != packet.size() - kPacketHeader) return Rejection::size_mismatch;
+  if (const Rejection r = check_message(packet); r != Rejection::none) return r;
+  if (message_id(packet) != id) return Rejection::wrong_message;
   payload = packet.subspan(kPacketHeader);
   return Rejection::none;
 }
@@ -198,6 +196,8 @@ std::string_view to_string(Rejection rejection) {
       return "NatNet before 3.0 is not supported";
     case Rejection::trailing_bytes:
       return "bytes after the end-of-data tag";
+    case Rejection::unknown_message:
+      return "a message id NatNet does not define";
   }
   return "?";
 }
@@ -205,6 +205,15 @@ std::string_view to_string(Rejection rejection) {
 int message_id(std::span<const std::uint8_t> packet) noexcept {
   if (packet.size() < kPacketHeader) return -1;
   return packet[0] | packet[1] << 8;
+}
+
+Rejection check_message(std::span<const std::uint8_t> packet) noexcept {
+  if (packet.size() < kPacketHeader) return Rejection::too_short;
+  const int id = message_id(packet);
+  if (id > kDiscovery && id != kUnrecognizedRequest) return Rejection::unknown_message;
+  if (static_cast<std::size_t>(packet[2] | packet[3] << 8) != packet.size() - kPacketHeader)
+    return Rejection::size_mismatch;
+  return Rejection::none;
 }
 
 Rejection decode_server_info(std::span<const std::uint8_t> packet, ServerInfo& out) {

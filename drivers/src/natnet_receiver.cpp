@@ -4,7 +4,8 @@
 // which sends NAT_KEEPALIVE every second so the server keeps streaming; multicast frames arrive on
 // a socket bound to the announced data port that joined the announced group. NAT_REQUEST_MODELDEF
 // is repeated until a skeleton description names the bones, and again whenever a frame says the
-// tracked models changed.
+// tracked models changed. A packet that is no NatNet message is rejected; messages this client
+// does not use (responses, echoes) are passed over.
 #include <array>
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/ip/multicast.hpp>
@@ -29,6 +30,10 @@ constexpr auto kRetryPeriod = std::chrono::seconds(1);
 constexpr natnet::Version kClientVersion{4, 1, 0, 0};
 // Frame numbers further back than this are a restarted count (Motive looping a take), not late.
 constexpr std::int64_t kReorderWindow = 120;
+// Frame numbers further ahead than this are a restarted (or corrupt) count, not lost frames: an
+// hour at 1000 Hz (capture rates are 30 to a few hundred Hz). No take goes on through an hour
+// without a frame, and a corrupt frame number would otherwise report up to 2^32 lost.
+constexpr std::int64_t kMaxLostFrames = std::int64_t{1000} * 3600;
 constexpr std::int32_t kBoneIdMask = 0xffff;  // a skeleton bone's id: skeleton << 16 | bone
 
 udp::endpoint server_endpoint(const ReceiverOptions& options) {
@@ -55,6 +60,18 @@ class NatNetReceiver final : public detail::ReceiverImpl {
     return data_.is_open() ? data_.local_endpoint().port() : command_.local_endpoint().port();
   }
 
+  [[nodiscard]] std::string why_no_frames() const override {
+    if (!server_info_) {
+      const std::string connects = " (" + std::to_string(connects_sent_) + " NAT_CONNECT sent)";
+      const std::int64_t packets = packets_.load();
+      if (packets == 0) return "never answered" + connects;
+      return std::to_string(packets) + " packets came, none a server info this client can use" +
+             connects;
+    }
+    if (!skeleton_id_) return "answered, but described no skeleton (stream skeletons in Motive)";
+    return "described skeleton " + std::to_string(*skeleton_id_) + ", but sent no frame of it";
+  }
+
  private:
   void begin() override {
     receive(command_, command_buffer_, command_sender_);
@@ -64,10 +81,12 @@ class NatNetReceiver final : public detail::ReceiverImpl {
   /// Every second: connect until the server answers, then ask for the models until they name a
   /// skeleton, and keep a unicast stream alive.
   void tick() {
-    if (!server_info_)
+    if (!server_info_) {
       send(natnet::encode_connect("mocapseg", kClientVersion));
-    else if (!skeleton_id_)
+      ++connects_sent_;
+    } else if (!skeleton_id_) {
       send(natnet::encode_request(natnet::kRequestModelDef));
+    }
     if (server_info_ && !server_info_->multicast) send(natnet::encode_request(natnet::kKeepAlive));
     retry_.expires_after(kRetryPeriod);
     retry_.async_wait([this](const error_code& ec) {
@@ -99,6 +118,8 @@ class NatNetReceiver final : public detail::ReceiverImpl {
   void on_packet(std::span<const std::uint8_t> packet, const udp::endpoint& sender) {
     ++packets_;
     sender_ = sender;
+    if (const auto why = natnet::check_message(packet); why != natnet::Rejection::none)
+      return reject("packet", packet, why);
     switch (natnet::message_id(packet)) {
       case natnet::kServerInfo:
         on_server_info(packet);
@@ -110,7 +131,7 @@ class NatNetReceiver final : public detail::ReceiverImpl {
         on_frame(packet);
         break;
       default:
-        break;  // echoes, responses, other clients' traffic
+        break;  // responses, echoes, other clients' traffic
     }
   }
 
@@ -205,7 +226,8 @@ class NatNetReceiver final : public detail::ReceiverImpl {
         ++late_;
         return false;
       }
-      if (step > 0) lost_ += step - 1;  // a long way back: the server restarted its count
+      // A long way back or ahead: the server restarted its count (or the number is corrupt).
+      if (step > 0 && step <= kMaxLostFrames) lost_ += step - 1;
     }
     last_frame_ = frame;
     return true;
@@ -221,6 +243,7 @@ class NatNetReceiver final : public detail::ReceiverImpl {
   std::optional<natnet::ServerInfo> server_info_;
   std::optional<std::int32_t> skeleton_id_;
   std::optional<std::int32_t> last_frame_;
+  std::int64_t connects_sent_ = 0;  // NAT_CONNECTs sent, for why_no_frames()
   natnet::FrameOfData frame_;
 };
 

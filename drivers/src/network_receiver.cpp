@@ -66,7 +66,13 @@ SourceStatus ReceiverImpl::status() const {
 }
 
 PacketCounts ReceiverImpl::counts() const {
-  return {packets_.load(), rejected_.load(), lost_.load(), late_.load(), duplicates_.load()};
+  return {packets_.load(),    rejected_.load(),         lost_.load(),      late_.load(),
+          duplicates_.load(), other_characters_.load(), incomplete_.load()};
+}
+
+std::string ReceiverImpl::peer() const {
+  std::lock_guard lock(mutex_);
+  return frame_sender_name_.empty() ? peer_ : peer_ + " (frames from " + frame_sender_name_ + ")";
 }
 
 void ReceiverImpl::report(const std::string& problem) {
@@ -75,6 +81,14 @@ void ReceiverImpl::report(const std::string& problem) {
 }
 
 void ReceiverImpl::finish() noexcept { io_.stop(); }
+
+void ReceiverImpl::set_map(SegmentMap map) {
+  map_ = std::move(map);
+  mapped_segments_.clear();
+  const int mapped = map_.mapped();
+  for (int id = 0; std::ssize(mapped_segments_) < mapped; ++id)
+    if (map_.bone(id) >= 0) mapped_segments_.push_back(id);
+}
 
 void ReceiverImpl::begin_pose() noexcept { std::fill(streamed_.begin(), streamed_.end(), 0); }
 
@@ -94,6 +108,23 @@ void ReceiverImpl::set_segment(int id, const float* position, const float* wxyz)
       Eigen::Quaterniond(axes * q.normalized().toRotationMatrix() * axes.transpose());
   poses_[b].position = axes * Eigen::Vector3f(position[0], position[1], position[2]).cast<double>();
   streamed_[b] = 1;
+}
+
+std::string ReceiverImpl::missing_segment() const {
+  for (const int id : mapped_segments_) {
+    const int bone = map_.bone(id);
+    if (streamed_[static_cast<std::size_t>(bone)] == 0)
+      return "no segment " + std::to_string(id) + " (" +
+             skeleton_.bones[static_cast<std::size_t>(bone)].name + ")";
+  }
+  return {};
+}
+
+void ReceiverImpl::note_frame_sender(const udp::endpoint& sender) {
+  if (sender == frame_sender_) return;  // the usual case: one sender, named once
+  frame_sender_ = sender;
+  std::lock_guard lock(mutex_);
+  frame_sender_name_ = sender.address().to_string() + ":" + std::to_string(sender.port());
 }
 
 void ReceiverImpl::hand_over() noexcept {
@@ -122,9 +153,22 @@ const Skeleton& NetworkReceiver::skeleton() const { return impl_->skeleton(); }
 PacketCounts NetworkReceiver::counts() const { return impl_->counts(); }
 std::string NetworkReceiver::diagnostics() const {
   const PacketCounts c = counts();
-  return std::to_string(c.packets) + " packets; " + std::to_string(c.lost) + " lost, " +
-         std::to_string(c.late) + " late, " + std::to_string(c.duplicates) + " duplicate, " +
-         std::to_string(c.rejected) + " rejected";
+  std::string line = std::to_string(c.packets) + " packets; " + std::to_string(c.lost) + " lost, " +
+                     std::to_string(c.late) + " late, " + std::to_string(c.duplicates) +
+                     " duplicate, " + std::to_string(c.rejected) + " rejected";
+  // Datagrams that decoded and still made no frame: without these a run that followed nothing
+  // would read as a quiet network.
+  if (c.other_characters > 0)
+    line += ", " + std::to_string(c.other_characters) +
+            " of other characters (only character 0 is followed)";
+  if (c.incomplete > 0)
+    line +=
+        ", " + std::to_string(c.incomplete) + " incomplete samples (not all their datagrams came)";
+  return line;
+}
+std::string NetworkReceiver::peer() const { return impl_->peer(); }
+std::string NetworkReceiver::why_no_frames() const {
+  return impl_->peer() + ": " + impl_->why_no_frames();
 }
 std::uint16_t NetworkReceiver::local_port() const { return impl_->local_port(); }
 

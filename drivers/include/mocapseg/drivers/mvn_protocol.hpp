@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -27,6 +28,9 @@ inline constexpr std::size_t kItemBytes = 32;
 inline constexpr std::size_t kMaxItems = 255;  ///< the item count is one byte
 inline constexpr std::uint8_t kLastDatagram = 0x80;
 inline constexpr std::size_t kMaxSampleItems = 1024;  ///< MVN sends 23 segments + props + fingers
+/// The highest segment id MVN streams: an id is the segment's index + 1, over 23 body segments,
+/// up to 4 props and 40 finger segments (spec, "Segments" tables).
+inline constexpr std::int32_t kMaxMvnSegmentId = 23 + 4 + 40;
 
 struct Header {
   std::uint32_t sample = 0;
@@ -65,6 +69,11 @@ enum class Rejection {
 [[nodiscard]] Rejection decode_datagram(std::span<const std::uint8_t> bytes,
                                         Datagram& out) noexcept;
 
+/// What makes a complete sample no pose, or "" when nothing does: a segment id outside
+/// 1..`max_id` (MVN numbers segments from 1; the mapping says how many there are), or one given
+/// twice (a sample holds one pose of each segment).
+[[nodiscard]] std::string segment_id_problem(std::span<const PoseItem> items, std::int32_t max_id);
+
 /// The datagrams of one sample, at most `items_per_datagram` items each (1..255); header.items,
 /// datagram and last are set here. What MVN sends; the test senders use it.
 [[nodiscard]] std::vector<std::vector<std::uint8_t>> encode_sample(const Header& header,
@@ -74,8 +83,10 @@ enum class Rejection {
 /// Reassembles samples from datagrams in arrival order, one sample at a time: a datagram of a
 /// newer sample abandons an incomplete one. Counters follow the source's sample counter (with
 /// wrap-around): `lost` samples never completed, `late` datagrams whose sample was completed or
-/// abandoned, `duplicates`. A sample counter more than 120 samples behind the last delivered one
-/// is a restarted stream, not a straggler. Allocates once.
+/// abandoned, `duplicates`, `incomplete` samples that a newer one abandoned before all their
+/// datagrams came (the one still being put together included). A sample counter more than 120
+/// samples behind the last delivered one, or more than an hour's samples ahead of it, is a
+/// restarted (or corrupt) count: neither late nor lost. Allocates once.
 class SampleAssembler {
  public:
   enum class Outcome { partial, complete, late, duplicate, oversized };
@@ -88,6 +99,7 @@ class SampleAssembler {
   [[nodiscard]] std::int64_t lost() const { return lost_; }
   [[nodiscard]] std::int64_t late() const { return late_; }
   [[nodiscard]] std::int64_t duplicates() const { return duplicates_; }
+  [[nodiscard]] std::int64_t incomplete() const { return abandoned_ + (in_progress_ ? 1 : 0); }
 
  private:
   void begin(std::uint32_t sample) noexcept;
@@ -99,7 +111,7 @@ class SampleAssembler {
   std::uint32_t current_ = 0, delivered_ = 0;
   std::array<std::uint64_t, 2> seen_{};  // datagram indices 0..127 of the current sample
   int last_index_ = -1;
-  std::int64_t lost_ = 0, late_ = 0, duplicates_ = 0;
+  std::int64_t lost_ = 0, late_ = 0, duplicates_ = 0, abandoned_ = 0;
 };
 
 }  // namespace mocapseg::drivers::mvn

@@ -39,6 +39,8 @@ enum MessageId : std::uint16_t {
   kModelDef = 5,
   kFrameOfData = 7,
   kKeepAlive = 10,
+  kDiscovery = 14,  ///< the highest of the ids 0..14 NatNet defines in sequence
+  kUnrecognizedRequest = 100,
 };
 
 inline constexpr std::uint16_t kDefaultCommandPort = 1510;
@@ -114,11 +116,15 @@ enum class Rejection {
   truncated,            ///< a field or count runs past the end
   unsupported_version,  ///< NatNet before 3.0
   trailing_bytes,       ///< bytes left after the end-of-data tag
+  unknown_message,      ///< a message id NatNet does not define
 };
 [[nodiscard]] std::string_view to_string(Rejection rejection);
 
 /// The message id of a packet, or -1 when it has fewer than 4 bytes.
 [[nodiscard]] int message_id(std::span<const std::uint8_t> packet) noexcept;
+/// Whether a packet is a NatNet message at all: a 4-byte header with a message id NatNet defines
+/// and the size of the rest of the packet as its payload size.
+[[nodiscard]] Rejection check_message(std::span<const std::uint8_t> packet) noexcept;
 
 [[nodiscard]] Rejection decode_server_info(std::span<const std::uint8_t> packet, ServerInfo& out);
 [[nodiscard]] Rejection decode_frame(std::span<const std::uint8_t> packet, Version version,

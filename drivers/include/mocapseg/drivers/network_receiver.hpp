@@ -35,6 +35,8 @@ struct PacketCounts {
   std::int64_t lost = 0;        ///< samples/frames never received (sequence gaps)
   std::int64_t late = 0;        ///< datagrams of samples already passed (reordered)
   std::int64_t duplicates = 0;  ///< datagrams received twice
+  std::int64_t other_characters = 0;  ///< MVN: datagrams of characters other than 0 (not followed)
+  std::int64_t incomplete = 0;        ///< MVN: samples abandoned before all their datagrams came
 };
 
 /// How MVN segment ids map onto the skeleton (segment_map.hpp).
@@ -59,8 +61,17 @@ class NetworkReceiver final : public FrameSource {
   [[nodiscard]] const Skeleton& skeleton() const override;
 
   [[nodiscard]] PacketCounts counts() const;
-  /// counts() as one line: "N packets; L lost, T late, D duplicate, R rejected".
+  /// counts() as one line: "N packets; L lost, T late, D duplicate, R rejected", then the
+  /// datagrams of other characters and the incomplete samples when there were any.
   [[nodiscard]] std::string diagnostics() const override;
+  /// Whom the frames come from, for messages: "MVN 127.0.0.1:9763" (the address listened on, with
+  /// the port bound) and once a frame came its sender ("MVN 127.0.0.1:9763 (frames from
+  /// 10.0.0.5:50123)"), or "NatNet server 10.0.0.5:1510".
+  [[nodiscard]] std::string peer() const;
+  /// Once stopped, for a run that ended without a frame: peer() and why, e.g. "MVN
+  /// 127.0.0.1:9763: no datagram arrived", "NatNet server 10.0.0.5:1510: never answered (4
+  /// NAT_CONNECT sent)".
+  [[nodiscard]] std::string why_no_frames() const;
   /// The local UDP port frames arrive on (MVN: the one bound, useful with port 0).
   [[nodiscard]] std::uint16_t local_port() const;
 
