@@ -158,16 +158,12 @@ class AsfParser {
     }
   }
 
-  /// The current 'direction' line's vector scaled to length 1.
+  /// The current 'direction' line's vector scaled to length 1, or zero (a bone of length 0 may
+  /// have no direction; parse_bone refuses one with a length).
   Eigen::Vector3d unit_direction() const {
     const Eigen::Vector3d direction = vector3(1);
     const double norm = direction.stableNorm();  // no overflow at 1e200, no underflow at 1e-200
-    if (!(norm > 0)) {
-      const auto& tokens = lines_.tokens();
-      fail("expected a 'direction' that is not zero, got '" + std::string(tokens[1]) + " " +
-           std::string(tokens[2]) + " " + std::string(tokens[3]) + "'");
-    }
-    return direction / norm;
+    return norm > 0 ? Eigen::Vector3d(direction / norm) : Eigen::Vector3d::Zero();
   }
 
   /// The current 'length' line's bone length, in file units: 0 or more, at most kMaxBoneMetres.
@@ -244,6 +240,7 @@ class AsfParser {
     Bone bone;
     Eigen::Vector3d direction = Eigen::Vector3d::Zero();
     double length = 0;
+    int direction_line = begin_line;  // where a zero direction is named: its line, if any
     bool saw_end = false;
     while (lines_.next()) {
       const auto& tokens = lines_.tokens();
@@ -263,6 +260,7 @@ class AsfParser {
         bone.name = std::string(tokens[1]);
       } else if (key == "direction") {
         direction = unit_direction();
+        direction_line = lines_.number();
       } else if (key == "length") {
         length = bone_length();
       } else if (key == "axis") {
@@ -284,6 +282,11 @@ class AsfParser {
     if (bone.name.empty()) throw ParseError(source_, begin_line, "bone has no 'name'");
     if (skeleton_.find(bone.name) >= 0)
       throw ParseError(source_, begin_line, "bone '" + bone.name + "' is defined twice");
+    // A bone with a length must point somewhere; one of length 0 (a joint that only rotates)
+    // may have a zero direction, as some exporters write it.
+    if (length > 0 && direction.isZero(0))
+      throw ParseError(source_, direction_line,
+                       "bone '" + bone.name + "' has a 'length' but no 'direction' that is not zero");
     bone.offset = direction * length * metres_per_unit();
     skeleton_.bones.push_back(std::move(bone));
     begin_line_.push_back(begin_line);

@@ -540,7 +540,11 @@ TEST(AcclaimReader, ABoneLengthBelowZeroOrOverAKilometreIsRefused) {
 // so did components of 1e200, whose squared norm overflowed, and of 1e-200, whose underflowed.
 TEST(AcclaimReader, ADirectionIsScaledToLengthOneOrRefusedWhenZero) {
   EXPECT_TRUE(asf_fails(with_line(kSmallAsf, 26, "    direction 0 0 0"), 26,
-                        "expected a 'direction' that is not zero, got '0 0 0'"));
+                        "bone 'thigh' has a 'length' but no 'direction' that is not zero"));
+  // A bone of length 0 only rotates: it may point nowhere.
+  const std::string still = with_line(with_line(kSmallAsf, 26, "    direction 0 0 0"), 27,
+                                      "    length 0");
+  EXPECT_EQ(mocapseg::parse_asf(still, "t").bones[2].offset, Eigen::Vector3d::Zero());
   const Eigen::Vector3d thigh = small_skeleton().bones[2].offset;
   for (const char* line : {"    direction 0 -1e200 0", "    direction 0 -1e-200 0"}) {
     SCOPED_TRACE(line);
